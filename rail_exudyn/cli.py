@@ -16,7 +16,10 @@ from .compare import compare_models, plot_comparison
 from .errors import CliInputError, RailExudynError
 from .exudyn_model import DEFAULT_OUTPUT_INTERVAL, simulate
 from .export import jsonable, write_results
-from .hunting import bifurcation_diagram, nonlinear_critical_speed, plot_bifurcation
+from .hunting import (BifurcationDiagram, Sweep, bifurcation_diagram,
+                      classify_response, nonlinear_critical_speed, phase_plane_runs,
+                      plot_bifurcation, plot_phase_planes, print_progress,
+                      ramp_down_critical_speed)
 from .stability import linear_critical_speed, plot_root_locus
 from .track import load_track
 from .vehicle import load_vehicle, parse_override
@@ -102,26 +105,58 @@ def _build_parser():
     cmp_.add_argument("--no-critical-speed", action="store_true",
                       help="skip the linear critical speeds")
     cmp_.add_argument("--out", required=True, help="output directory")
-    crit = sub.add_parser("critical-speed", help="linear critical (hunting) speed")
+    crit = sub.add_parser("critical-speed", help="critical (hunting) speed: linear, "
+                                                 "nonlinear, ramp-down or bifurcation diagram")
     crit.add_argument("vehicle", help="vehicle description (TOML)")
     crit.add_argument("--method", choices=["linear", "nonlinear", "ramp", "bifurcation"],
                       default="linear",
                       help="linear: eigenvalues (ODE) or decay rates of short runs (Exudyn); "
-                           "nonlinear: bisection on whether a 5 mm disturbance dies out or "
-                           "grows to a limit cycle (with the vehicle's creep law and flange); "
-                           "ramp / bifurcation: speed swept down (and up) with continuation, "
-                           "the speed where the down sweep loses its limit cycle")
+                           "nonlinear: bisection on whether a finite disturbance (see "
+                           "--start) dies out or keeps a limit cycle (with the vehicle's creep "
+                           "law and flange); ramp: start on a limit cycle at --v-max and lower "
+                           "the speed until it dies; bifurcation: sweeps up and down with "
+                           "continuation")
     crit.add_argument("--v-step", type=float, default=2.0,
                       help="speed step of the ramp / bifurcation sweeps [m/s] (default 2)")
+    crit.add_argument("--fine-step", type=float, default=None,
+                      help="where a sweep's verdict changes, repeat that step in steps of "
+                           "this size [m/s] (default 0.5 for ramp, off for bifurcation)")
     crit.add_argument("--tol", type=float, default=None,
                       help="bracket width [m/s] (default 0.1 linear, 0.5 nonlinear)")
     crit.add_argument("--t-end", type=float, default=10.0,
-                      help="simulated time per speed, nonlinear method [s] (default 10)")
+                      help="simulated time per speed, nonlinear methods [s] (default 10)")
+    crit.add_argument("--start", choices=["limit_cycle", "disturbance"], default="limit_cycle",
+                      help="nonlinear method: every trial starts from the limit cycle found at "
+                           "--v-max (default) or from the --amplitude offset of wheelset 1")
+    crit.add_argument("--amplitude", type=float, default=0.005,
+                      help="initial lateral offset of wheelset 1 [m] (default 0.005)")
+    crit.add_argument("--phase-bodies", default=None,
+                      help="bodies for the phase-plane plot of the nonlinear and ramp methods, "
+                           "comma-separated (default wheelset1 and bogie1 if there is one)")
     crit.add_argument("--model", choices=["exudyn", "ode"], default="ode")
     crit.add_argument("--v-min", type=float, default=10.0, help="[m/s] (default 10)")
     crit.add_argument("--v-max", type=float, default=150.0, help="[m/s] (default 150)")
     crit.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    crit.add_argument("--serial", action="store_true",
+                      help="run everything in this process (default: two processes)")
     crit.add_argument("--out", required=True, help="output directory")
+    pp = sub.add_parser("phase-plane", help="phase planes (y, dy/dt and yaw, dyaw/dt) of chosen "
+                                            "bodies at chosen speeds")
+    pp.add_argument("vehicle", help="vehicle description (TOML)")
+    pp.add_argument("--speeds", required=True,
+                    help="comma-separated speeds [m/s], e.g. 60,70,80")
+    pp.add_argument("--bodies", default=None,
+                    help="comma-separated bodies (default wheelset1 and bogie1 if there is one)")
+    pp.add_argument("--t-end", type=float, default=10.0, help="simulated time [s] (default 10)")
+    pp.add_argument("--last", type=float, default=None,
+                    help="plot only the last LAST seconds of each run (default: all)")
+    pp.add_argument("--initial", action="append", default=[], metavar="DOF=VALUE",
+                    help="initial disturbance (default wheelset1.y=0.005)")
+    pp.add_argument("--model", choices=["exudyn", "ode"], default="exudyn")
+    pp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    pp.add_argument("--serial", action="store_true",
+                    help="run the speeds one after the other (default: two processes)")
+    pp.add_argument("--out", required=True, help="output directory")
     return parser
 
 
@@ -146,49 +181,178 @@ def _cmd_compare(args):
     return 0 if res_x.success and res_o.success else 1
 
 
-def _cmd_nonlinear_critical_speed(args, vehicle, out):
-    def progress(speed, verdict, amplitude):
-        print(f"  {speed:8.3f} m/s: {verdict} (last {min(2.0, args.t_end / 4):g} s peak "
-              f"{1e3 * amplitude:.3f} mm)", file=sys.stderr, flush=True)
+def _bodies(text, vehicle):
+    """Phase-plane bodies: the comma-separated list, or wheelset1 (+ bogie1 if any)."""
+    names = [b.name for b in vehicle.bodies()]
+    if not text:
+        return [b for b in ("wheelset1", "bogie1") if b in names]
+    bodies = [b.strip() for b in text.split(",") if b.strip()]
+    unknown = [b for b in bodies if b not in names]
+    if unknown or not bodies:
+        raise CliInputError(f"bodies {text!r}: {vehicle.name} has no body "
+                            f"{unknown[0] if unknown else text!r}; it has {', '.join(names)}")
+    return bodies
 
+
+def _speeds(text):
+    try:
+        speeds = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise CliInputError(f"--speeds {text!r}: expected comma-separated numbers, e.g. "
+                            f"--speeds 60,70,80") from None
+    if not speeds or any(v <= 0 for v in speeds):
+        raise CliInputError(f"--speeds {text!r}: expected positive speeds [m/s]")
+    return speeds
+
+
+def _phase_planes_of(trials, vehicle, bodies, path):
+    """Phase planes of the two runs that bracket a critical speed, from the saved runs."""
+    from .export import load_run
+
+    runs = {tr.speed: load_run(tr.run_file) for tr in trials if tr.run_file}
+    if runs:
+        plot_phase_planes(runs, path, bodies=bodies, title=vehicle.name)
+        return path
+    return None
+
+
+def _trial_table(trials):
+    return [{"speed_m_s": t.speed, "verdict": t.verdict, "amplitude_m": t.amplitude,
+             "wheelset_amplitudes_m": t.amplitudes, "status": t.status,
+             "run_file": t.run_file} for t in trials]
+
+
+def _print_trial(speed, verdict, amplitude):
+    amp = "" if amplitude != amplitude else f" (last-window peak {1e3 * amplitude:.3f} mm)"
+    print(f"  {speed:8.3f} m/s: {verdict}{amp}", file=sys.stderr, flush=True)
+
+
+def _write_json(path, report):
+    path.write_text(json.dumps(jsonable(report), indent=2) + "\n")
+
+
+def _cmd_nonlinear_critical_speed(args, vehicle, out):
+    bodies = _bodies(args.phase_bodies, vehicle)
     res = nonlinear_critical_speed(vehicle, args.v_min, args.v_max, model=args.model,
-                                   tol=args.tol or 0.5, t_end=args.t_end, progress=progress)
+                                   tol=args.tol or 0.5, t_end=args.t_end,
+                                   amplitude=args.amplitude, start=args.start,
+                                   parallel=not args.serial, runs_dir=out / "runs",
+                                   progress=_print_trial)
     report = {"critical_speed_m_s": res.speed,
               "critical_speed_km_h": None if res.speed is None else 3.6 * res.speed,
               "method": "nonlinear", "model": args.model, "status": res.status,
-              "message": res.message, "bracket_m_s": list(res.bracket),
+              "message": res.message, "start": res.start, "amplitude_m": args.amplitude,
+              "bracket_m_s": list(res.bracket),
               "speeds_tried_m_s": list(res.speeds), "verdicts": list(res.verdicts),
-              "amplitudes_m": list(res.amplitudes), "t_end_per_speed_s": args.t_end,
+              "amplitudes_m": list(res.amplitudes), "runs": _trial_table(res.trials),
+              "t_end_per_speed_s": args.t_end, "wall_time_s": res.wall_time_s,
               "vehicle": vehicle.parameters()}
-    (out / "critical_speed.json").write_text(json.dumps(jsonable(report), indent=2) + "\n")
-    print(f"{vehicle.name}: nonlinear critical speed ({args.model} model) "
+    _write_json(out / "critical_speed.json", report)
+    written = [out / "critical_speed.json", out / "runs"]
+    if res.success:
+        bracket = [t for t in res.trials if t.speed in res.bracket]
+        plot = _phase_planes_of(bracket, vehicle, bodies, out / "phase_planes.png")
+        written += [plot] if plot else []
+    print(f"{vehicle.name}: nonlinear critical speed ({args.model} model, start: "
+          f"{res.start}) "
           f"{'none' if res.speed is None else f'{res.speed:.2f} m/s ({3.6 * res.speed:.1f} km/h)'}"
-          f" [{res.status}: {res.message}]")
-    print(f"  written: {out / 'critical_speed.json'}")
+          f" [{res.status}: {res.message}] {res.wall_time_s:.0f} s wall")
+    print(f"  written: {', '.join(str(p) for p in written)}")
     return 0 if res.success else 1
 
 
-def _cmd_sweep(args, vehicle, out):
-    diagram = bifurcation_diagram(vehicle, args.v_min, args.v_max, args.v_step,
-                                  model=args.model, t_per_speed=args.t_end)
-    onset = next((v for v, verdict in zip(diagram.up[0], diagram.up[2])
-                  if verdict in ("limit_cycle", "growing", "derailed")), None)
-    report = {"critical_speed_m_s": diagram.ramp_down_speed, "method": args.method,
-              "model": args.model, "up_sweep_onset_m_s": onset,
-              "step_m_s": args.v_step, "t_end_per_speed_s": args.t_end,
-              "wall_time_s": diagram.wall_time_s,
-              "down": {"speeds_m_s": diagram.down[0], "amplitudes_m": diagram.down[1],
-                       "verdicts": diagram.down[2]},
-              "up": {"speeds_m_s": diagram.up[0], "amplitudes_m": diagram.up[1],
-                     "verdicts": diagram.up[2]},
+def _cmd_ramp(args, vehicle, out):
+    bodies = _bodies(args.phase_bodies, vehicle)
+    res = ramp_down_critical_speed(vehicle, args.v_max, args.v_min, step=args.v_step,
+                                   fine_step=args.fine_step or 0.5, model=args.model,
+                                   t_per_speed=args.t_end, amplitude=args.amplitude,
+                                   runs_dir=out / "runs", progress=print_progress)
+    sweep = res.sweep
+    report = {"critical_speed_m_s": res.speed,
+              "critical_speed_km_h": None if res.speed is None else 3.6 * res.speed,
+              "method": "ramp", "model": args.model, "status": res.status,
+              "message": res.message, "bracket_m_s": list(res.bracket),
+              "step_m_s": args.v_step, "fine_step_m_s": args.fine_step or 0.5,
+              "speeds_tried_m_s": sweep.speeds, "verdicts": sweep.verdicts,
+              "amplitudes_m": sweep.amplitudes, "runs": _trial_table(sweep.trials),
+              "t_end_per_speed_s": args.t_end, "wall_time_s": res.wall_time_s,
               "vehicle": vehicle.parameters()}
-    (out / "critical_speed.json").write_text(json.dumps(jsonable(report), indent=2) + "\n")
-    plot_bifurcation(diagram, out / "bifurcation.png", title=vehicle.name)
+    _write_json(out / "critical_speed.json", report)
+    diagram = BifurcationDiagram(Sweep([], [], [], {}, []), sweep, res.bracket[1], args.model,
+                                 res.wall_time_s)
+    plot_bifurcation(diagram, out / "ramp.png", title=vehicle.name, every_wheelset=True)
+    written = [out / "critical_speed.json", out / "ramp.png", out / "runs"]
+    if res.success:
+        bracket = [t for t in sweep.trials if t.speed in res.bracket]
+        plot = _phase_planes_of(bracket, vehicle, bodies, out / "phase_planes.png")
+        written += [plot] if plot else []
+    print(f"{vehicle.name}: ramp-down critical speed ({args.model} model) "
+          f"{'none' if res.speed is None else f'{res.speed:.2f} m/s ({3.6 * res.speed:.1f} km/h)'}"
+          f" [{res.status}: {res.message}] {res.wall_time_s:.0f} s wall")
+    print(f"  written: {', '.join(str(p) for p in written)}")
+    return 0 if res.success else 1
+
+
+def _sweep_report(sweep):
+    return {"speeds_m_s": sweep.speeds, "amplitudes_m": sweep.amplitudes,
+            "verdicts": sweep.verdicts, "wheelset_amplitudes_m": sweep.wheelset_amplitudes,
+            "runs": _trial_table(sweep.trials)}
+
+
+def _cmd_bifurcation(args, vehicle, out):
+    diagram = bifurcation_diagram(vehicle, args.v_min, args.v_max, args.v_step,
+                                  model=args.model, t_per_speed=args.t_end,
+                                  amplitude=args.amplitude, refine=args.fine_step,
+                                  parallel=not args.serial, runs_dir=out / "runs",
+                                  progress=print_progress)
+    onset = diagram.up_onset_speed
+    report = {"critical_speed_m_s": diagram.ramp_down_speed, "method": "bifurcation",
+              "model": args.model, "up_sweep_onset_m_s": onset,
+              "step_m_s": args.v_step, "fine_step_m_s": args.fine_step,
+              "t_end_per_speed_s": args.t_end, "wall_time_s": diagram.wall_time_s,
+              "down": _sweep_report(diagram.down), "up": _sweep_report(diagram.up),
+              "vehicle": vehicle.parameters()}
+    _write_json(out / "critical_speed.json", report)
+    plot_bifurcation(diagram, out / "bifurcation.png", title=vehicle.name,
+                     every_wheelset=True)
     print(f"{vehicle.name}: the down sweep ({args.model} model) holds a limit cycle down to "
           f"{diagram.ramp_down_speed} m/s; the up sweep starts hunting at {onset} m/s "
           f"({diagram.wall_time_s:.0f} s wall)")
-    print(f"  written: {out / 'critical_speed.json'}, {out / 'bifurcation.png'}")
+    print(f"  written: {out / 'critical_speed.json'}, {out / 'bifurcation.png'}, "
+          f"{out / 'runs'}")
     return 0 if diagram.ramp_down_speed is not None else 1
+
+
+def _cmd_phase_plane(args):
+    vehicle = load_vehicle(args.vehicle, overrides=_key_values(args.set, "--set"))
+    initial = _key_values(args.initial, "--initial") or {"wheelset1.y": 0.005}
+    speeds = _speeds(args.speeds)
+    bodies = _bodies(args.bodies, vehicle)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"{vehicle.name}: {len(speeds)} run(s) of {args.t_end:g} s ({args.model} model) "
+          f"...", file=sys.stderr, flush=True)
+    runs = phase_plane_runs(vehicle, speeds, model=args.model, t_end=args.t_end,
+                            initial=initial, parallel=not args.serial)
+    plot_phase_planes(runs, out / "phase_planes.png", bodies=bodies, title=vehicle.name,
+                      last=args.last)
+    from .export import save_run
+
+    table = []
+    for v, res in runs.items():
+        verdict, amp = classify_response(res, abs(initial.get("wheelset1.y", 0.0)) or 0.005,
+                                         window=min(2.0, args.t_end / 4.0))
+        path = save_run(res, out / "runs" / f"phase_{v:08.3f}.npz")
+        table.append({"speed_m_s": v, "status": res.status, "verdict": verdict,
+                      "amplitude_m": amp, "run_file": str(path)})
+        print(f"  {v:8.3f} m/s: {res.status}, {verdict}"
+              + ("" if amp != amp else f" (last-window peak {1e3 * amp:.3f} mm)"))
+    _write_json(out / "phase_planes.json", {"model": args.model, "bodies": bodies,
+                                            "initial": initial, "t_end_s": args.t_end,
+                                            "runs": table})
+    print(f"  written: {out / 'phase_planes.png'}, {out / 'phase_planes.json'}, "
+          f"{out / 'runs'}")
+    return 0 if all(r.success for r in runs.values()) else 1
 
 
 def _cmd_critical_speed(args):
@@ -197,8 +361,10 @@ def _cmd_critical_speed(args):
     out.mkdir(parents=True, exist_ok=True)
     if args.method == "nonlinear":
         return _cmd_nonlinear_critical_speed(args, vehicle, out)
-    if args.method in ("ramp", "bifurcation"):
-        return _cmd_sweep(args, vehicle, out)
+    if args.method == "ramp":
+        return _cmd_ramp(args, vehicle, out)
+    if args.method == "bifurcation":
+        return _cmd_bifurcation(args, vehicle, out)
     res = linear_critical_speed(vehicle, args.v_min, args.v_max, model=args.model,
                                 tol=args.tol or 0.1)
     report = {"critical_speed_m_s": res.speed,
@@ -278,8 +444,8 @@ def main(argv=None):
     try:
         args = parser.parse_args(argv)
         if args.command is None:
-            raise CliInputError("expected a command: simulate, assess, compare or "
-                                "critical-speed (see rail-exudyn --help)")
+            raise CliInputError("expected a command: simulate, assess, compare, "
+                                "critical-speed, phase-plane (see rail-exudyn --help)")
         if args.command == "simulate":
             return _cmd_simulate(args)
         if args.command == "assess":
@@ -288,6 +454,8 @@ def main(argv=None):
             return _cmd_compare(args)
         if args.command == "critical-speed":
             return _cmd_critical_speed(args)
+        if args.command == "phase-plane":
+            return _cmd_phase_plane(args)
     except RailExudynError as exc:
         print(f"rail-exudyn: error: {exc}", file=sys.stderr)
         return 2

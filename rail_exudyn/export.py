@@ -12,7 +12,7 @@ import numpy as np
 
 from .plots import plot_responses
 
-__all__ = ["write_results", "summary_dict"]
+__all__ = ["write_results", "summary_dict", "save_run", "load_run", "jsonable"]
 
 
 def jsonable(value):
@@ -73,3 +73,31 @@ def write_results(result, vehicle, out_dir):
     files["summary"].write_text(json.dumps(summary_dict(result, vehicle), indent=2) + "\n")
     plot_responses(result, files["plot"], title=vehicle.name)
     return files
+
+
+def save_run(result, path):
+    """Save one run compactly (time histories plus status) as a .npz file.
+
+    The raw runs of searches and sweeps (``rail-exudyn critical-speed ... --out DIR`` puts
+    them in DIR/runs/); :func:`load_run` reads them back.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    meta = {"status": result.status, "message": result.message, "model": result.model,
+            "speed": result.speed, "event_time": result.event_time,
+            "metadata": jsonable(dict(result.metadata))}
+    np.savez_compressed(path, t=result.t, _meta=np.array(json.dumps(meta)),
+                        **result.series)
+    return path
+
+
+def load_run(path):
+    """Read a run written by :func:`save_run` back into a :class:`~rail_exudyn.result.Result`."""
+    from .result import Result
+
+    with np.load(path) as data:
+        meta = json.loads(str(data["_meta"]))
+        series = {k: data[k] for k in data.files if k not in ("t", "_meta")}
+        t = data["t"]
+    return Result(t, series, meta["status"], meta["message"], meta["model"], meta["speed"],
+                  meta["event_time"], meta["metadata"])

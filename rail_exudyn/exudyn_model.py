@@ -928,7 +928,10 @@ def dominant_mode_from_simulation(vehicle, speed, t_end=4.0, amplitude=5.0e-4,
     time-invariant linear system and its eigenvalues are wrong (measured: an unstable
     4.7 Hz mode at 80 m/s where the simulation decays). The mode is therefore identified
     from the model's own response: wheelset 1 is released from ``amplitude`` laterally with
-    the linear creep law and the flange force off (the linearised problem), and after
+    the flange force off and the vehicle's own creep law, which for so small a motion acts
+    through its tangent about the steady state (as the ODE model's Jacobian does, see
+    :meth:`rail_exudyn.ode_model.OdeModel.jacobian`: with a saturating law the static spin
+    creep forces of coned wheels lower the tangent creep stiffness), and after
     ``fit_from`` seconds, when the faster modes have died, the peaks :math:`p_k` of its
     lateral motion (those above 1e-6 of the initial amplitude, i.e. well above round-off)
     are fitted by :math:`\ln p_k = \ln p_0 + \sigma t_k`; the frequency is
@@ -940,7 +943,7 @@ def dominant_mode_from_simulation(vehicle, speed, t_end=4.0, amplitude=5.0e-4,
         :math:`\sigma + i\omega` [1/s] of the dominant mode.
     """
     linear = dataclasses.replace(vehicle, contact=dataclasses.replace(
-        vehicle.contact, creep_law="linear", flange_stiffness=0.0))
+        vehicle.contact, flange_stiffness=0.0))
     res = simulate(linear, speed=speed, t_end=t_end, initial={"wheelset1.y": amplitude},
                    output_interval=DEFAULT_OUTPUT_INTERVAL)
     t, y = res.t, res["wheelset1.y"]

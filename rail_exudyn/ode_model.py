@@ -465,6 +465,61 @@ class OdeModel:
         lam = np.linalg.eigvals(self.first_order_matrix())
         return lam[np.argsort(-lam.real)]
 
+    def equilibrium(self):
+        r"""The steady state :math:`x^*` at rest relative to the track (:math:`\dot x = 0`).
+
+        With the linear creep law it is x = 0 (the static state). With a saturating law the
+        static spin creep forces of the coned wheels (:math:`\mp f_{23}\varphi_0`, opposite
+        on the two wheels) are reduced by the saturation, so the static state shifts
+        slightly (z and roll); it is found by :func:`scipy.optimize.root` on the
+        accelerations and first-order rates with the velocities held at zero.
+
+        Returns
+        -------
+        ndarray, shape (2n + n_u,)
+        """
+        if "x_eq" in self._cache:
+            return self._cache["x_eq"]
+        n, nu = self.n_dof, self.n_aux
+        x_eq = np.zeros(2 * n + nu)
+        if self._active_always:
+            from scipy.optimize import root
+
+            def residual(z):
+                x = np.concatenate([z[:n], np.zeros(n), z[n:]])
+                dx = self.rhs(0.0, x)
+                return np.concatenate([dx[n:2 * n], dx[2 * n:]])
+
+            sol = root(residual, np.zeros(n + nu), method="hybr")
+            if not sol.success or not np.all(np.isfinite(sol.x)):
+                raise SimulationInputError(
+                    f"speed = {self.speed:g} m/s: no steady state of the ODE model found "
+                    f"({sol.message})")
+            x_eq[:n], x_eq[2 * n:] = sol.x[:n], sol.x[n:]
+        x_eq.setflags(write=False)
+        self._cache["x_eq"] = x_eq
+        return x_eq
+
+    def jacobian(self, x=None, step=1e-7):
+        r"""Jacobian :math:`\partial\dot x/\partial x` of the full right-hand side.
+
+        At ``x`` (default :meth:`equilibrium`), by central differences of :meth:`rhs` with
+        an absolute step ``step`` in every state. With the linear creep law (and no
+        other nonlinear term) it is :meth:`first_order_matrix` exactly, and that is
+        returned; otherwise it contains the tangent of the vehicle's creep law about the
+        steady state, which is what decides the stability of the centred running.
+        """
+        if not self._active_always:
+            return self.first_order_matrix()
+        x0 = self.equilibrium() if x is None else np.asarray(x, dtype=float)
+        m = len(x0)
+        jac = np.empty((m, m))
+        for i in range(m):
+            e = np.zeros(m)
+            e[i] = step
+            jac[:, i] = (self.rhs(0.0, x0 + e) - self.rhs(0.0, x0 - e)) / (2.0 * step)
+        return jac
+
     # -- nonlinear part -----------------------------------------------------------------
     def _quantity_matrix(self):
         """All wheels' linearised quantities as ``P @ x + p0`` (cached).

@@ -6,7 +6,9 @@ choose which linearisation is analysed; each entry of :data:`EIGEN_BACKENDS` map
 name to a function ``backend(vehicle, speed) -> (eigenvalues, eigenvectors, state_names)``:
 
 * ``"ode"``: the hand-derived model of :mod:`rail_exudyn.ode_model` (the eigenvalues of
-  its first-order system matrix);
+  its first-order system matrix; with a saturating creep law, of the Jacobian of the full
+  right-hand side at the steady state, so that the law's tangent about the static spin
+  creep forces is what is analysed);
 * ``"exudyn"``: the Exudyn model's dominant lateral mode identified from short
   simulations (:func:`rail_exudyn.exudyn_model.dominant_mode_from_simulation`: Exudyn's own
   eigenvalue routine linearises in the spinning wheelsets' body axes and does not give the
@@ -53,8 +55,16 @@ STABILITY_STATUS = {
 
 
 def _ode_backend(vehicle, speed):
+    """Eigen-analysis of the ODE model linearised about its steady state.
+
+    With the linear creep law that is the analytic system matrix; with a saturating law the
+    Jacobian of the full right-hand side at the steady state (``OdeModel.jacobian``), i.e.
+    with the tangent of the law: the static spin creep forces of coned wheels use part of
+    the friction budget, so the tangent creep stiffness is lower than Kalker's and so is the
+    critical speed (docs/validation.md §2).
+    """
     model = build_ode_model(vehicle, speed)
-    lam, vec = np.linalg.eig(model.first_order_matrix())
+    lam, vec = np.linalg.eig(model.jacobian())
     return lam, vec, model.state_names
 
 

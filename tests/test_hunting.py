@@ -33,22 +33,106 @@ def test_classify_response_on_constructed_histories():
     assert amp == pytest.approx(0.012, rel=1e-3)
 
 
+@pytest.fixture(scope="module")
+def saturating_coach():
+    return rx.load_vehicle(VEHICLES / "manchester_coach.toml",
+                           overrides={"contact.creep_law": "shen_hedrick_elkins"})
+
+
+#: The issue's checks, per vehicle: (file, bisection range, ramp start and stop) [m/s].
+#: Both with their saturating creep law and flange contact (Manchester: Shen-Hedrick-Elkins
+#: by override; seed-000 carriage: its own heuristic law, the same formula).
+NONLINEAR_CASES = [
+    ("manchester_coach", {"contact.creep_law": "shen_hedrick_elkins"}, (40.0, 100.0),
+     (80.0, 50.0)),
+    ("abood_khan_carriage", {}, (20.0, 44.0), (40.0, 20.0)),
+]
+
+
 @pytest.mark.slow
-def test_nonlinear_critical_speed_is_below_the_linear_one_and_both_models_agree():
-    """Manchester coach, Shen-Hedrick-Elkins creep, flange at 9.1 mm, 5 mm disturbance:
-    the hunting bifurcation is subcritical, so the nonlinear critical speed (74.5 m/s in
-    both models, 2026-12-13) lies below the linear one (92.4 m/s); the issue asks for the
-    Exudyn and ODE values within 5 % (tolerance of the bisection: 0.5 m/s)."""
-    car = rx.load_vehicle(VEHICLES / "manchester_coach.toml",
-                          overrides={"contact.creep_law": "shen_hedrick_elkins"})
-    linear = linear_critical_speed(car, 50.0, 120.0, model="ode")
-    res = {m: nonlinear_critical_speed(car, 40.0, 100.0, model=m) for m in ("ode", "exudyn")}
-    for m, r in res.items():
-        assert r.status == "ok", (m, r.message)
-        assert r.bracket[1] - r.bracket[0] <= 0.5
-        assert r.speed <= linear.speed
-        assert "limit_cycle" in r.verdicts and "decays" in r.verdicts
-    assert res["exudyn"].speed == pytest.approx(res["ode"].speed, rel=0.05)
+@pytest.mark.parametrize("name, overrides, bisection_range, ramp_range", NONLINEAR_CASES,
+                         ids=[c[0] for c in NONLINEAR_CASES])
+def test_nonlinear_critical_speed_checks_of_the_issue(name, overrides, bisection_range,
+                                                      ramp_range):
+    """For both models: the bisection (every trial from the nearest limit cycle, 0.5 m/s
+    bracket) and the ramp-down (2 m/s steps, the last one repeated in 0.5 m/s steps) agree
+    within 1 m/s; the nonlinear critical speed is at or below the linear one of the same
+    creep law (the tangent of the law about the steady state, ``OdeModel.jacobian``), to the
+    bracket; and the Exudyn and ODE values are within 5 % of each other.
+
+    Figures of 2026-12-13 (bisection / ramp, m/s): Manchester ODE 64.3 / 63.75, Exudyn
+    64.6 / 64.75, linear 74.8 (92.4 with linear Kalker); seed-000 carriage ODE and Exudyn
+    30.9 / 30.75, linear 30.8 (its fold and Hopf point nearly coincide)."""
+    from rail_exudyn.hunting import ramp_down_critical_speed
+
+    car = rx.load_vehicle(VEHICLES / f"{name}.toml", overrides=overrides)
+    linear = linear_critical_speed(car, 10.0, 150.0, model="ode")
+    assert linear.status == "ok"
+    found = {}
+    for model in ("ode", "exudyn"):
+        bisection = nonlinear_critical_speed(car, *bisection_range, model=model)
+        ramp = ramp_down_critical_speed(car, *ramp_range, step=2.0, fine_step=0.5,
+                                        model=model)
+        for r in (bisection, ramp):
+            assert r.status == "ok", (model, r.message)
+            assert r.bracket[1] - r.bracket[0] <= 0.5 + 1e-9
+        assert bisection.start == "limit_cycle" and bisection.verdicts[0] == "limit_cycle"
+        assert "decays" in bisection.verdicts
+        # the ramp stops where the cycle died: nothing far below the branch end
+        assert min(ramp.sweep.speeds) >= ramp.bracket[0] - 2.0 - 1e-9
+        assert ramp.speed == pytest.approx(bisection.speed, abs=1.0), model
+        assert bisection.bracket[0] <= linear.speed, model
+        found[model] = bisection.speed
+    assert found["exudyn"] == pytest.approx(found["ode"], rel=0.05)
+
+
+@pytest.mark.slow
+def test_a_fixed_disturbance_finds_a_higher_speed_on_a_subcritical_vehicle(saturating_coach):
+    """Seed 000's plain procedure (every run from a 5 mm offset) answers where the unstable
+    limit cycle (the basin boundary) shrinks below 5 mm: on this subcritical vehicle that is
+    between the fold (about 64 m/s) and the pure-Kalker linear critical speed (92.4 m/s),
+    close to the linear critical speed of the saturating law itself (74.8 m/s)."""
+    car = saturating_coach
+    fixed = nonlinear_critical_speed(car, 40.0, 100.0, model="ode", start="disturbance")
+    from_cycle = nonlinear_critical_speed(car, 40.0, 100.0, model="ode")
+    assert fixed.status == from_cycle.status == "ok"
+    assert from_cycle.speed + 2.0 < fixed.speed < 92.4
+
+
+def test_phase_plane_cli_writes_the_plot_and_the_raw_runs(tmp_path):
+    """rail-exudyn phase-plane: one run per speed; below the critical speed a 12 mm offset
+    spirals in, above it the motion stays on the limit cycle; the raw runs load back."""
+    import json
+
+    from rail_exudyn.cli import main
+    from rail_exudyn.export import load_run
+
+    out = tmp_path / "pp"
+    code = main(["phase-plane", str(VEHICLES / "manchester_coach.toml"), "--speeds", "55,75",
+                 "--model", "ode", "--t-end", "6", "--serial", "--initial",
+                 "wheelset1.y=0.012", "--set", "contact.creep_law=shen_hedrick_elkins",
+                 "--out", str(out)])
+    assert code == 0
+    data = json.loads((out / "phase_planes.json").read_text())
+    verdicts = {r["speed_m_s"]: r["verdict"] for r in data["runs"]}
+    assert verdicts == {55.0: "decays", 75.0: "limit_cycle"}
+    assert data["bodies"] == ["wheelset1", "bogie1"]
+    assert (out / "phase_planes.png").stat().st_size > 0
+    run = load_run(data["runs"][1]["run_file"])
+    assert run.speed == 75.0 and run.model == "ode" and run.status == "ok"
+    assert np.max(np.abs(run["wheelset1.y"][run.t > 4.0])) > 0.008
+
+
+def test_phase_plane_cli_rejects_unknown_bodies_and_bad_speeds(tmp_path, capsys):
+    from rail_exudyn.cli import main
+
+    car = str(VEHICLES / "manchester_coach.toml")
+    assert main(["phase-plane", car, "--speeds", "fast", "--out", str(tmp_path)]) == 2
+    assert "--speeds" in capsys.readouterr().err
+    assert main(["phase-plane", car, "--speeds", "30", "--model", "ode", "--t-end", "0.2",
+                 "--bodies", "bogie7", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "bogie7" in err and err.count("\n") == 1
 
 
 @pytest.mark.slow
