@@ -1,12 +1,20 @@
-r"""Nonlinear hunting: does a finite disturbance die out or grow to a limit cycle?
+r"""Nonlinear hunting: does a finite disturbance die out or keep a limit cycle?
 
 The nonlinear critical speed of seed 000 (the "principle of limit cycles"): the lowest
 speed at which a finite lateral disturbance of the leading wheelset no longer dies out but
-settles on (or grows towards) a limit cycle. It is found by bisection on the speed, each
-speed a fresh run of the chosen model with the vehicle's own (saturating) creep law and flange
-contact. Below the linear critical speed this can already happen: the hunting bifurcation of
-railway vehicles is usually subcritical, and the nonlinear critical speed is then at or below
-the linear one.
+settles on (or grows towards) a limit cycle. Below the linear critical speed this can already
+happen: the hunting bifurcation of railway vehicles is usually subcritical, and the nonlinear
+critical speed is then the fold of the limit-cycle branch, at or below the linear one. Three
+ways to find it, on either model, with the vehicle's own (saturating) creep law and flange:
+
+* :func:`nonlinear_critical_speed`: bisection, every trial a fresh run from the limit cycle
+  of the nearest speed known to hunt (or from a fixed offset, seed 000's plain procedure);
+* :func:`ramp_down_critical_speed`: start on a limit cycle and lower the speed in steps,
+  each continued from the previous end state, until the cycle dies;
+* :func:`bifurcation_diagram`: continuation sweeps up and down (the hysteresis).
+
+:func:`phase_plane_runs` and :func:`plot_phase_planes` give seed 000's phase planes. The
+methods, their figures and why they agree: docs/hunting.md.
 
 Verdicts of one run (:func:`classify_response`, on the lateral displacement of a DOF,
 default ``wheelset1.y``), with A1 and A2 the peak |y| over the second-to-last and the last
