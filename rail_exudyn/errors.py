@@ -5,7 +5,7 @@ exception; a failed solve is a :class:`~rail_exudyn.result.Result` with a status
 """
 
 __all__ = ["RailExudynError", "VehicleConfigError", "TrackConfigError", "CliInputError",
-           "SimulationInputError", "AssessmentInputError"]
+           "SimulationInputError", "AssessmentInputError", "TableFileError"]
 
 
 class RailExudynError(Exception):
@@ -30,3 +30,7 @@ class SimulationInputError(RailExudynError, ValueError):
 
 class AssessmentInputError(RailExudynError, ValueError):
     """A Result, vehicle or argument handed to an assessment function cannot be assessed."""
+
+
+class TableFileError(VehicleConfigError):
+    """A wheel–rail contact table file (docs/contact-table.md) is unreadable or malformed."""

@@ -97,7 +97,7 @@ def default_time_step(vehicle, speed):
     ixx, iyy, izz = ws.inertia
     sigma = max(2.0 * f11 * r0 * r0 / (iyy * speed), 2.0 * f22 / (m * speed),
                 2.0 * f11 * e0 * e0 / (izz * speed))
-    if vehicle.contact.normal_law == "hertz":
+    if contact.geometry == "table" or vehicle.contact.normal_law == "hertz":
         k_n = 1.5 * contact.kn ** (2.0 / 3.0) * contact.n0 ** (1.0 / 3.0)
     else:
         k_n = contact.kn
@@ -181,6 +181,9 @@ class _Model:
     def _static_sink(self):
         """Vertical offset of the whole vehicle so that each wheel carries its static load."""
         c = self.contact
+        if c.geometry == "table":
+            # Z is measured from the table's reference position (docs/contact-table.md)
+            return c.static_sink(self.q0)
         n0 = c.n0
         if c._normal.__name__.startswith("hertz"):
             delta = (n0 / c.kn) ** (2.0 / 3.0)
@@ -203,7 +206,8 @@ class _Model:
             for k, dof in enumerate(BODY_DOFS):
                 u0[k] += init.get(f"{b.name}.{dof}", 0.0)
                 v0[k] += init.get(f"{b.name}.{dof}_dot", 0.0)
-            if b.kind == "wheelset" and f"{b.name}.roll" not in init:
+            if b.kind == "wheelset" and f"{b.name}.roll" not in init and \
+                    self.contact.geometry == "conicity":
                 # a laterally displaced coned wheelset rolls by lambda y / (e0 - lambda r0)
                 # to keep both wheels on their rails (docs/contact-geometry.md); without it
                 # the initial offset would start with one wheel pressed into its rail
@@ -303,7 +307,8 @@ class _Model:
         omega_global = np.array(omega_track) + a_m @ np.array(v0[3:6])
         omega_body = rot.inv().apply(omega_global)
         if body.kind == "wheelset":
-            omega_body[1] += v / self.r0
+            # nominal spin V / r: r0 of a cone, the table's r(0) (docs/contact-table.md)
+            omega_body[1] += v / self.contact.r0
         coords = [*disp.tolist(), *rot.as_rotvec().tolist()]
         return ref, coords, [*vel.tolist(), *omega_body.tolist()]
 
@@ -649,16 +654,30 @@ class _Model:
         coordinates, or None (see :data:`rail_exudyn.result.STATUS`)."""
         if not np.isfinite(q).all():
             return f"diverged: non-finite state at t = {t:.4f} s"
-        limit_y = self.contact.clearance + FLANGE_CLIMB_MARGIN
+        table = self.contact.geometry == "table"
+        if table:
+            limit_y, what = self.contact.y_limit, "the contact table's range"
+        else:
+            limit_y = self.contact.clearance + FLANGE_CLIMB_MARGIN
+            what = f"flange clearance + {FLANGE_CLIMB_MARGIN * 1e3:.0f} mm"
         for w, y in zip(self.wheelsets, self.lateral_offsets(t, q)):
             if abs(y) > DIVERGENCE_LIMIT:
                 return (f"diverged: {w} lateral displacement {y:.3g} m at t = {t:.4f} s is "
                         "beyond any physical motion; the time step is probably too large")
             if abs(y) > limit_y:
                 return (f"derailed: {w} lateral displacement {y * 1e3:.1f} mm exceeds "
-                        f"flange clearance + {FLANGE_CLIMB_MARGIN * 1e3:.0f} mm at "
-                        f"t = {t:.4f} s")
+                        f"{what} at t = {t:.4f} s")
         return None
+
+    def table_verdict(self, t):
+        """``"derailed: ..."`` once the tabulated contact was evaluated outside its table
+        during the step ending at t (never extrapolated), else None."""
+        y = getattr(self.contact, "outside", None)
+        if y is None:
+            return None
+        return (f"derailed: a wheelset's contact was evaluated at y = {y * 1e3:.2f} mm, "
+                f"outside the contact table (|y| <= {self.contact.y_limit * 1e3:.2f} mm), "
+                f"in the step ending at t = {t:.4f} s")
 
     def lift_verdict(self, t, wheels):
         """``"derailed: ..."`` when a wheel has lifted more than LIFT_LIMIT, else None."""
@@ -812,6 +831,10 @@ def simulate(vehicle, track=None, speed=None, t_end=None, dt=None, initial=None,
         if k == 0:
             return True
         state["step"] = k
+        event = model.table_verdict(t)
+        if event is not None:
+            record(t)
+            return stop(event, t)
         # the wheel outputs of the previous sample arrived during this step's first stage
         if capture.wanted is None and wheel_rows and wheel_rows[-1] is not None:
             event = model.lift_verdict(times[-1], wheel_rows[-1])

@@ -788,6 +788,10 @@ def build_ode_model(vehicle, speed, nonlinear_normal=None, spin=False):
     of every wheelset (:class:`WheelLinearisation`).
     """
     speed = check_positive("speed", speed)
+    if vehicle.contact.geometry != "conicity":
+        raise VehicleConfigError(f"{vehicle.source}: [contact] geometry = "
+                                 f"{vehicle.contact.geometry!r}; expected 'conicity' for the ODE "
+                                 "model (it has no tabulated contact; use the Exudyn model)")
     nonlinear_creep = vehicle.contact.creep_law != "linear"
     nonlinear_normal = nonlinear_creep if nonlinear_normal is None else bool(nonlinear_normal)
     spin = bool(spin)

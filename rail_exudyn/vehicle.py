@@ -31,12 +31,15 @@ from __future__ import annotations
 import copy
 import math
 import numbers
+import os
 import re
 import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
+from .contact.table import read_contact_table
+from .contact.table_wheelset import ROLL_MOMENTS
 from .errors import VehicleConfigError
 from .inputs import ConfigContext, read_toml, show
 
@@ -50,7 +53,7 @@ GRAVITY = 9.81
 #: Known vehicle topologies.
 TOPOLOGIES = ("wheelset", "bogie", "full_car")
 
-_GEOMETRIES = ("conicity",)
+_GEOMETRIES = ("conicity", "table")
 _CREEP_LAWS = ("linear", "shen_hedrick_elkins", "heuristic", "polach")
 _CREEP_COEFFICIENTS = ("kalker", "given")
 _NORMAL_LAWS = ("hertz", "linear")
@@ -155,15 +158,18 @@ class ContactParams:
     Parameters
     ----------
     geometry : str
-        Contact geometry model; only ``"conicity"`` (coned tread, constant conicity).
-    conicity : float
-        Equivalent conicity λ [-], in (0, 0.5].
+        Contact geometry model: ``"conicity"`` (coned tread, constant conicity) or
+        ``"table"`` (tabulated profile pair, docs/contact-table.md).
+    conicity : float or None
+        Equivalent conicity λ [-], in (0, 0.5]; required with ``"conicity"``, not used by
+        ``"table"``.
     friction : float
         Wheel–rail friction coefficient μ [-], in (0, 1].
     creep_law : str
         ``"linear"``, ``"shen_hedrick_elkins"``, ``"heuristic"`` or ``"polach"``.
-    creep_coefficients : str
-        ``"kalker"`` (from the Hertz ellipse and Kalker's table) or ``"given"`` (f11..f33).
+    creep_coefficients : str or None
+        ``"kalker"`` (from the Hertz ellipse and Kalker's table) or ``"given"`` (f11..f33);
+        required with ``"conicity"``, not used by ``"table"`` (its coefficients are columns).
     f11, f22, f23, f33 : float or None
         Given creep coefficients (Kalker numbering): f11 longitudinal [N], f22 lateral [N],
         f23 lateral/spin [N m], f33 spin [N m^2]; ``None`` unless creep_coefficients is
@@ -197,13 +203,19 @@ class ContactParams:
     polach : PolachParams
         Polach parameters; always present (the dry defaults unless ``[contact.polach]``
         gives others), used only by ``creep_law = "polach"``.
+    table : str or None
+        Contact table file (``geometry = "table"``), resolved at load time: a relative path
+        in the file is relative to the vehicle file's directory; stored absolute.
+    table_roll_moment : str
+        ``"dytsi"`` (default: no roll moment of the lateral contact forces, as the reference
+        model) or ``"contact_point"`` (add it); used only by ``"table"``.
     """
 
     geometry: str
-    conicity: float
+    conicity: float | None
     friction: float
     creep_law: str
-    creep_coefficients: str
+    creep_coefficients: str | None
     f11: float | None
     f22: float | None
     f23: float | None
@@ -221,6 +233,8 @@ class ContactParams:
     flange_stiffness: float
     flange_angle: float
     polach: PolachParams
+    table: str | None = None
+    table_roll_moment: str = "dytsi"
 
 
 @dataclass(frozen=True)
@@ -783,10 +797,14 @@ _FRAME = {"carried_weight": _Key("float", "a float >= 0 [N]", _ge0, required=Fal
                                  default=0.0)}
 _CONTACT = {
     "geometry": _choice(_GEOMETRIES),
-    "conicity": _Key("float", "a float in (0, 0.5]", lambda x: 0.0 < x <= 0.5),
+    "conicity": _Key("float", "a float in (0, 0.5]", lambda x: 0.0 < x <= 0.5,
+                     required=False),
     "friction": _Key("float", "a float in (0, 1]", lambda x: 0.0 < x <= 1.0),
     "creep_law": _choice(_CREEP_LAWS),
-    "creep_coefficients": _choice(_CREEP_COEFFICIENTS),
+    "creep_coefficients": _choice(_CREEP_COEFFICIENTS, required=False),
+    "table": _Key("str", "a contact table file (path relative to the vehicle file)",
+                  lambda s: bool(s.strip()), required=False),
+    "table_roll_moment": _choice(ROLL_MOMENTS, required=False, default="dytsi"),
     "f11": _Key("float", "a float > 0 [N]", _gt0, required=False),
     "f22": _Key("float", "a float > 0 [N]", _gt0, required=False),
     "f23": _Key("float", "a float >= 0 [N m]", _ge0, required=False),
@@ -1020,6 +1038,42 @@ def _parse_contact(ctx, raw):
                                  "[contact]")
     plain = {k: v for k, v in raw.items() if k not in _CONTACT_SUBTABLES}
     c = _read_table(ctx, "contact", plain, _CONTACT)
+    if c["geometry"] == "table":
+        _check_table_contact(ctx, c)
+    else:
+        _check_conicity_contact(ctx, raw, c)
+    if c["shear_modulus"] is None:
+        c["shear_modulus"] = c["youngs_modulus"] / (2.0 * (1.0 + c["poisson_ratio"]))
+    polach = PolachParams()
+    if "polach" in raw:
+        if c["creep_law"] != "polach":
+            raise VehicleConfigError(
+                f"{ctx.source}: [contact.polach] = {show(raw['polach'])}; expected no "
+                f"[contact.polach] table unless creep_law = 'polach' (it is "
+                f"{c['creep_law']!r})")
+        polach = PolachParams(**_read_table(ctx, "contact.polach", raw["polach"], _POLACH))
+    c["flange_angle"] = math.radians(c.pop("flange_angle_deg"))
+    return ContactParams(**c, polach=polach)
+
+
+def _check_table_contact(ctx, c):
+    """geometry = "table": the table file is required, resolved and read (validated)."""
+    if c["table"] is None:
+        raise ctx.missing("contact", "table", _CONTACT["table"].expect,
+                          " (required with geometry = 'table')")
+    base = "" if ctx.source.startswith("<") else os.path.dirname(ctx.source)
+    c["table"] = os.path.abspath(os.path.join(base, os.path.expanduser(c["table"])))
+    read_contact_table(c["table"])   # TableFileError names the table file
+
+
+def _check_conicity_contact(ctx, raw, c):
+    """geometry = "conicity": conicity and the creep-coefficient source are required."""
+    for key in ("conicity", "creep_coefficients"):
+        if c[key] is None:
+            raise ctx.missing("contact", key, _CONTACT[key].expect,
+                              " (required with geometry = 'conicity')")
+    if c["table"] is not None:
+        raise ctx.bad("contact", "table", raw["table"], "no table unless geometry = 'table'")
     given = ("f11", "f22", "f23", "f33")
     if c["creep_coefficients"] == "given":
         for key in given:
@@ -1035,18 +1089,6 @@ def _parse_contact(ctx, raw):
     if c["normal_law"] == "linear" and c["normal_stiffness"] is None:
         raise ctx.missing("contact", "normal_stiffness", "a float > 0 [N/m]",
                           " (required with normal_law = 'linear')")
-    if c["shear_modulus"] is None:
-        c["shear_modulus"] = c["youngs_modulus"] / (2.0 * (1.0 + c["poisson_ratio"]))
-    polach = PolachParams()
-    if "polach" in raw:
-        if c["creep_law"] != "polach":
-            raise VehicleConfigError(
-                f"{ctx.source}: [contact.polach] = {show(raw['polach'])}; expected no "
-                f"[contact.polach] table unless creep_law = 'polach' (it is "
-                f"{c['creep_law']!r})")
-        polach = PolachParams(**_read_table(ctx, "contact.polach", raw["polach"], _POLACH))
-    c["flange_angle"] = math.radians(c.pop("flange_angle_deg"))
-    return ContactParams(**c, polach=polach)
 
 
 def _parse_suspension(ctx, raw, topology):
@@ -1175,7 +1217,8 @@ def _vehicle_to_raw(v):
                 p = _typed(src, "[contact] polach", value, PolachParams)
                 contact["polach"] = {g.name: getattr(p, g.name) for g in fields(p)}
         elif value is not None or f.name not in ("f11", "f22", "f23", "f33",
-                                                 "normal_stiffness"):
+                                                 "normal_stiffness", "conicity",
+                                                 "creep_coefficients", "table"):
             contact[f.name] = value
     raw["contact"] = contact
     suspension = []

@@ -24,6 +24,7 @@ from .flange import flange_force
 from .geometry import wheel_contacts
 from .hertz import hertz_constant, hertz_ellipse, kalker_creep_coefficients, wheel_rail_curvatures
 from .normal import hertz_normal_force, linear_normal_force
+from .table_wheelset import table_wheelset_contact_from_params
 
 __all__ = ["WheelsetContact", "wheelset_contact_from_params", "WHEEL_OUTPUTS"]
 
@@ -63,6 +64,9 @@ class WheelsetContact:
     flange_clearance, flange_stiffness : float
         Flangeway clearance [m] and flange contact stiffness [N/m] (0 disables).
     """
+
+    #: Geometry name, as in ``[contact] geometry``.
+    geometry = "conicity"
 
     __slots__ = ("r0", "e0", "lam", "_normal", "kn", "cn", "law", "f", "n0", "scale",
                  "clearance", "k_flange")
@@ -150,7 +154,11 @@ class WheelsetContact:
 
 
 def wheelset_contact_from_params(contact, wheelset, static_wheel_load):
-    """Build a :class:`WheelsetContact` from a vehicle's contact and wheelset parameters.
+    """Build the wheelset contact of a vehicle's contact and wheelset parameters.
+
+    Dispatches on ``contact.geometry``: ``"conicity"`` builds a :class:`WheelsetContact`,
+    ``"table"`` a :class:`~rail_exudyn.contact.table_wheelset.TableWheelsetContact` (same
+    interface; docs/contact-table.md).
 
     Parameters
     ----------
@@ -164,8 +172,10 @@ def wheelset_contact_from_params(contact, wheelset, static_wheel_load):
 
     Returns
     -------
-    WheelsetContact
+    WheelsetContact or TableWheelsetContact
     """
+    if contact.geometry == "table":
+        return table_wheelset_contact_from_params(contact, wheelset)
     r0 = wheelset.nominal_radius
     n0 = static_wheel_load / math.cos(math.atan(contact.conicity))
     curv_a, curv_b = wheel_rail_curvatures(r0, contact.wheel_transverse_radius,
