@@ -13,10 +13,13 @@ import numpy as np
 
 from .assessment import assess, plot_assessment
 from .compare import compare_models, plot_comparison
+from .contact.equivalent_conicity import equivalent_conicity_curve
+from .contact.table import read_contact_table
 from .errors import CliInputError, RailExudynError
 from .exudyn_model import DEFAULT_OUTPUT_INTERVAL, simulate
 from .export import jsonable, write_results
 from .hunting import bifurcation_diagram, nonlinear_critical_speed, plot_bifurcation
+from .plots import plot_equivalent_conicity
 from .stability import linear_critical_speed, plot_root_locus
 from .track import load_track
 from .vehicle import load_vehicle, parse_override
@@ -122,7 +125,40 @@ def _build_parser():
     crit.add_argument("--v-max", type=float, default=150.0, help="[m/s] (default 150)")
     crit.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     crit.add_argument("--out", required=True, help="output directory")
+    con = sub.add_parser("conicity", help="equivalent conicity of a contact table against "
+                                          "amplitude (docs/contact-table.md §4)")
+    con.add_argument("table", help="contact table file (docs/contact-table.md)")
+    con.add_argument("--step", type=float, default=2.5e-4,
+                     help="amplitude step [m] (default 0.00025), up to the table's limit")
+    con.add_argument("--out", required=True, help="output directory")
     return parser
+
+
+#: Amplitudes printed by ``rail-exudyn conicity`` [m] (those inside the table).
+_PRINTED_AMPLITUDES = (0.5e-3, 1e-3, 2e-3, 3e-3, 4e-3, 5e-3, 6e-3, 7e-3, 8e-3, 10e-3)
+
+
+def _cmd_conicity(args):
+    table = read_contact_table(args.table)
+    if not (args.step > 0.0 and args.step <= table.y_limit):
+        raise CliInputError(f"conicity: --step {args.step!r}; expected a step in "
+                            f"(0, {table.y_limit!r}] m")
+    n = int(table.y_limit / args.step + 1e-9)
+    printed = [a for a in _PRINTED_AMPLITUDES if a <= table.y_limit]
+    amplitudes = sorted(set(np.round(np.arange(1, n + 1) * args.step, 12)) | set(printed))
+    curve = equivalent_conicity_curve(table, amplitudes)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "conicity.json").write_text(json.dumps(jsonable(curve), indent=2) + "\n")
+    plot_equivalent_conicity(curve, out / "conicity.png", title=str(args.table))
+    print(f"{args.table}: equivalent conicity (table to +-{1e3 * table.y_limit:g} mm)")
+    print(f"  {'amplitude':>10s} {'secant':>8s} {'harmonic':>9s} {'wavelength':>10s}")
+    for a in printed:
+        k = curve["amplitude_m"].index(a)
+        print(f"  {1e3 * a:7.2f} mm {curve['secant'][k]:8.4f} {curve['harmonic'][k]:9.4f} "
+              f"{curve['wavelength'][k]:10.4f}")
+    print(f"  written: {out / 'conicity.json'}, {out / 'conicity.png'}")
+    return 0
 
 
 def _cmd_compare(args):
@@ -278,8 +314,8 @@ def main(argv=None):
     try:
         args = parser.parse_args(argv)
         if args.command is None:
-            raise CliInputError("expected a command: simulate, assess, compare or "
-                                "critical-speed (see rail-exudyn --help)")
+            raise CliInputError("expected a command: simulate, assess, compare, "
+                                "critical-speed or conicity (see rail-exudyn --help)")
         if args.command == "simulate":
             return _cmd_simulate(args)
         if args.command == "assess":
@@ -288,6 +324,8 @@ def main(argv=None):
             return _cmd_compare(args)
         if args.command == "critical-speed":
             return _cmd_critical_speed(args)
+        if args.command == "conicity":
+            return _cmd_conicity(args)
     except RailExudynError as exc:
         print(f"rail-exudyn: error: {exc}", file=sys.stderr)
         return 2

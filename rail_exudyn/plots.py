@@ -5,7 +5,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-__all__ = ["plot_responses"]
+__all__ = ["plot_responses", "plot_equivalent_conicity"]
 
 
 def plot_responses(result, path, title=""):
@@ -42,6 +42,35 @@ def plot_responses(result, path, title=""):
     status = "" if result.success else f"  [{result.status}: {result.message}]"
     fig.suptitle(f"{title}  V = {result.speed:g} m/s ({3.6 * result.speed:.0f} km/h){status}",
                  fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_equivalent_conicity(curve, path, title=""):
+    """Equivalent conicity of a contact table against amplitude, every definition.
+
+    Parameters
+    ----------
+    curve : dict
+        From :func:`rail_exudyn.contact.equivalent_conicity.equivalent_conicity_curve`.
+    path : str or Path
+        PNG file to write.
+    title : str
+        Figure title (e.g. the table file).
+    """
+    amp_mm = [1e3 * a for a in curve["amplitude_m"]]
+    labels = {"secant": "secant (r_L - r_R) / 2y at y = amplitude",
+              "harmonic": "harmonic linearisation (Fourier fundamental)",
+              "wavelength": "equal kinematic wavelength (EN 15302 definition)"}
+    fig, ax = plt.subplots(figsize=(8, 5))
+    for key, label in labels.items():
+        ax.plot(amp_mm, curve[key], label=label, lw=1.2)
+    ax.set_xlabel("lateral amplitude [mm]")
+    ax.set_ylabel("equivalent conicity [-]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    ax.set_title(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
