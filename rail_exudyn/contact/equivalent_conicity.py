@@ -36,6 +36,7 @@ For a cone all three equal λ; for :math:`r = r_0 + \lambda y + c y^3` the harmo
 import math
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from ..errors import SimulationInputError
 
@@ -69,7 +70,12 @@ def rolling_radius_difference(table):
         :math:`U(y) = \int_0^y \Delta r/2\,du` [m²] (the spline's exact antiderivative).
     """
     spline = table.rolling_radius_spline()
-    anti = spline.antiderivative()
+    # U from the spline of r - r(0) (the same spline shifted): its antiderivative is of the
+    # size of U itself, so U(a) - U(a sin t) does not cancel against r(0) y
+    y_knots = np.array(table.y)
+    shifted = CubicSpline(y_knots, table.column("rolling_radius") - float(spline(0.0)),
+                          bc_type="natural")
+    anti = shifted.antiderivative()
     r_int0 = float(anti(0.0))
 
     def delta_r(y):
@@ -112,20 +118,33 @@ def harmonic_conicity(delta_r, amplitudes):
     return (2.0 / (math.pi * amp)) * ((vals * s[None, :]) @ w)
 
 
-def wavelength_conicity(half_potential, amplitudes):
+def wavelength_conicity(delta_r, half_potential, amplitudes):
     r"""Conicity of the cone with the same kinematic wavelength (EN 15302 definition) [-].
 
     :math:`\lambda_e = (2\pi/L)^2` with the quarter-period integral (C4, C5) in
-    :math:`y = \hat y\sin\theta`, which removes the end singularity (Gauss–Legendre).
+    :math:`y = \hat y\sin\theta`, which removes the end singularity (Gauss–Legendre). The
+    potential difference :math:`U(\hat y) - U(\hat y\sin\theta)` is the antiderivative's
+    difference, or, where :math:`1 - \sin\theta < 0.01` and that would cancel, an 8-point
+    Gauss–Legendre integral of :math:`\Delta r/2` over :math:`[\hat y\sin\theta, \hat y]`.
     """
     theta, w = _nodes()
-    amp = np.asarray(amplitudes, dtype=float)
-    gap = half_potential(amp)[:, None] - half_potential(amp[:, None] * np.sin(theta)[None, :])
+    amp = np.asarray(amplitudes, dtype=float)[:, None]
+    s = np.sin(theta)[None, :]
+    gap = half_potential(amp) - half_potential(amp * s)
+    near = np.broadcast_to(1.0 - s < 0.01, gap.shape)
+    if np.any(near):
+        xg, wg = np.polynomial.legendre.leggauss(8)
+        lo = (amp * s)[near]
+        hi = np.broadcast_to(amp, gap.shape)[near]
+        half = 0.5 * (hi - lo)
+        u = 0.5 * (hi + lo)[:, None] + half[:, None] * xg[None, :]
+        gap = gap.copy()
+        gap[near] = 0.5 * half * (delta_r(u) @ wg)
     if np.any(gap <= 0.0):
         raise SimulationInputError("the rolling-radius difference is not restoring over the "
                                    "amplitude (U(y) not increasing); expected r(y) - r(-y) > 0 "
                                    "for y > 0")
-    integrand = amp[:, None] * np.cos(theta)[None, :] / np.sqrt(2.0 * gap)
+    integrand = amp * np.cos(theta)[None, :] / np.sqrt(2.0 * gap)
     length = 4.0 * integrand @ w
     return (2.0 * math.pi / length) ** 2
 
@@ -158,4 +177,4 @@ def equivalent_conicity_curve(table, amplitudes=None):
     return {"source": table.source, "y_limit_m": limit, "amplitude_m": amp.tolist(),
             "secant": secant_conicity(delta_r, amp).tolist(),
             "harmonic": harmonic_conicity(delta_r, amp).tolist(),
-            "wavelength": wavelength_conicity(half_potential, amp).tolist()}
+            "wavelength": wavelength_conicity(delta_r, half_potential, amp).tolist()}

@@ -129,6 +129,10 @@ class PiecewiseCubic:
                            for i in range(c.shape[1]))
         self._last = len(self._rows) - 1
 
+    def pieces(self):
+        """``(knots, rows)``: per interval, one ``(c0, c1, c2, c3)`` tuple per column (T1)."""
+        return self.knots, self._rows
+
     def values(self, x):
         """The value of every column at ``x`` (inside the knot range), as a list."""
         i = bisect_right(self.knots, x) - 1
