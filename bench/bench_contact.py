@@ -1,7 +1,9 @@
 """Micro-benchmark of the contact hot path on plain Python floats.
 
 Prints microseconds per call of each creep law's ``forces`` and of the normal and flange
-force functions. Budget: < 2 µs per call (8 wheels x 4 RK4 stages per step).
+force functions (budget: < 2 µs per call, 8 wheels x 4 RK4 stages per step), and of a whole
+wheelset's ``evaluate`` with the conicity geometry and with the contact table (the
+reference RSGEO table of cooperrider-car.md, when it is found beside the checkout).
 
 Usage (from the repository root; works without installing the package)::
 
@@ -21,6 +23,9 @@ except ImportError:   # not installed: use the checkout this script lives in
 from rail_exudyn.contact.creep import POLACH_DRY, LinearCreep, Polach, ShenHedrickElkins  # noqa: E402
 from rail_exudyn.contact.flange import flange_force  # noqa: E402
 from rail_exudyn.contact.normal import hertz_normal_force, linear_normal_force  # noqa: E402
+from rail_exudyn.contact.table import read_contact_table  # noqa: E402
+from rail_exudyn.contact.table_wheelset import TableWheelsetContact  # noqa: E402
+from rail_exudyn.contact.wheelset import WheelsetContact  # noqa: E402
 
 __all__ = ["main"]
 
@@ -28,8 +33,28 @@ __all__ = ["main"]
 _ARGS = (1.2e-3, -0.8e-3, 0.05, 1.0e5, 1.40e7, 1.29e7, 3.63e4, 1.23e2, 30.0)
 
 
+_TABLE = Path(__file__).resolve().parents[2] / "shared" / "reference" / \
+    "rsgeo-s1002-uic60-1in40.dat"
+
+
 def _empty(*args):
     return 0.0, 0.0, 0.0
+
+
+def _wheelset_cases():
+    """Whole-wheelset evaluate calls: a displaced, yawed, rolling wheelset at 40 m/s."""
+    law = ShenHedrickElkins(friction=0.15)
+    rot = (0.99999, -0.003, 0.0002, 0.003, 0.99999, -0.0001, -0.0002, 0.0001, 1.0)
+    vel, speed = (40.0, 0.02, 0.001), 40.0
+    cone = WheelsetContact(0.425, 0.75, 0.15, "hertz", 1.1e11, 0.0, law,
+                           (2.3e7, 2.0e7, 4.9e4, 100.0), 6.7e4, True, 0.0091, 1.46e7)
+    cases = {"WheelsetContact.evaluate (conicity)":
+             (cone.evaluate, ((0.0, 0.003, 0.4249), rot, vel, (0.001, 94.1, 0.002), speed))}
+    if _TABLE.exists():
+        table = TableWheelsetContact(read_contact_table(_TABLE), 0.425, 1.4384e11, law)
+        cases["TableWheelsetContact.evaluate (table)"] = (
+            table.evaluate, ((0.0, 0.003, 0.425), rot, vel, (0.001, 94.1, 0.002), speed))
+    return cases
 
 
 def main(argv=None):
@@ -48,6 +73,7 @@ def main(argv=None):
         "hertz_normal_force": (hertz_normal_force, (8.0e-5, 0.01, 9.4e10, 1.0e5)),
         "linear_normal_force": (linear_normal_force, (1.0e-4, 0.01, 1.0e9, 1.0e5)),
         "flange_force (in contact)": (flange_force, (0.0101, 0.0091, 1.46e7, 1.0e5, 0.01)),
+        **_wheelset_cases(),
     }
     print(f"{'function':40s} {'us/call':>8s}   ({opts.number} calls, best of {opts.repeat})")
     for label, (func, args) in cases.items():

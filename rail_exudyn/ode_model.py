@@ -777,6 +777,8 @@ def build_ode_model(vehicle, speed, nonlinear_normal=None, spin=False):
     ------
     SimulationInputError
         If the speed is not a positive finite number.
+    VehicleConfigError
+        For ``[contact] geometry = "table"`` (the ODE model has no tabulated contact).
 
     Notes
     -----

@@ -5,8 +5,9 @@ the two formulations is a modelling difference, not two copies of a contact law.
 
 Modules: :mod:`.hertz` (Hertz ellipse, Kalker coefficients; set-up), :mod:`.creep`
 (creep force laws and registry; hot path), :mod:`.normal` (normal force laws; hot path),
-:mod:`.flange` (flange spring, Nadal limit), :mod:`.geometry` (contact kinematics).
-See docs/contact-laws.md.
+:mod:`.flange` (flange spring, Nadal limit), :mod:`.geometry` (contact kinematics),
+:mod:`.table` and :mod:`.table_wheelset` (tabulated profile pairs), :mod:`.equivalent_conicity`.
+See docs/contact-laws.md and docs/contact-table.md.
 """
 
 from .creep import CREEP_LAWS
