@@ -14,8 +14,8 @@ from rail_exudyn.vehicle import (GRAVITY, TOPOLOGIES, BodySpec, ContactParams, E
 
 VEHICLES = Path(__file__).resolve().parents[1] / "vehicles"
 SHIPPED = ["manchester_coach.toml", "abood_khan_carriage.toml", "wheelset_free.toml",
-           "wheelset_restrained.toml", "bogie.toml"]
-FULL_CARS = ["manchester_coach.toml", "abood_khan_carriage.toml"]
+           "wheelset_restrained.toml", "bogie.toml", "pyrgidis_corail.toml"]
+FULL_CARS = ["manchester_coach.toml", "abood_khan_carriage.toml", "pyrgidis_corail.toml"]
 
 # floating-point sums of a handful of terms: relative error far below 1e-12
 REL = 1e-12
@@ -46,6 +46,24 @@ def test_shipped_file_loads(fname):
     with pytest.raises(dataclasses.FrozenInstanceError):
         v.name = "x"
     assert dataclasses.replace(v, name="variant").name == "variant"
+
+
+def test_pyrgidis_corail_values():
+    """The published data of seed 001 (Pyrgidis, Table 3.2), per axlebox spring."""
+    v = load_vehicle(VEHICLES / "pyrgidis_corail.toml")
+    prim = next(s for s in v.suspension if s.name == "primary")
+    assert prim.stiffness[:2] == (8.0e6, 1.0e7) and prim.mirror and prim.point[1] == 1.0
+    assert 2 * v.bogie.semi_wheelbase == 3.0
+    assert 2 * v.wheelset.nominal_radius == pytest.approx(0.90, rel=REL)
+    assert 2 * v.wheelset.contact_half_distance == 1.50
+    assert v.static_wheel_load() == pytest.approx(7030.0 * GRAVITY, rel=1e-9)   # Q0 = 7.03 t
+    yd = [s for s in v.suspension if s.kind == "yaw_damper"]
+    assert len(yd) == 1 and yd[0].series_stiffness == 3.0e6 and yd[0].mirror
+    assert v.contact.conicity == 0.10 and v.contact.creep_law == "linear"
+    assert v.contact.creep_coefficients == "kalker" and v.contact.coefficient_scale == 0.67
+    # his overall lateral stiffness of the bogie, eq. (3.13) with d = 1.0 m: 2.62e6 N/m
+    kx, ky, d, a = prim.stiffness[0], prim.stiffness[1], prim.point[1], v.bogie.semi_wheelbase
+    assert d**2 * kx * ky / (d**2 * kx + a**2 * ky) == pytest.approx(2.62e6, rel=2e-3)
 
 
 def test_manchester_values():
