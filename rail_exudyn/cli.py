@@ -140,6 +140,8 @@ def _build_parser():
     crit.add_argument("--v-min", type=float, default=10.0, help="[m/s] (default 10)")
     crit.add_argument("--v-max", type=float, default=150.0, help="[m/s] (default 150)")
     crit.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    crit.add_argument("--sweep", choices=["both", "up", "down"], default="both",
+                      help="bifurcation method: which continuation sweeps to run (default both)")
     crit.add_argument("--serial", action="store_true",
                       help="run everything in this process (default: two processes)")
     crit.add_argument("--out", required=True, help="output directory")
@@ -340,7 +342,9 @@ def _cmd_bifurcation(args, vehicle, out):
                                   model=args.model, t_per_speed=args.t_end,
                                   amplitude=args.amplitude, refine=args.fine_step,
                                   parallel=not args.serial, runs_dir=out / "runs",
-                                  progress=print_progress)
+                                  progress=print_progress,
+                                  directions=("up", "down") if args.sweep == "both"
+                                  else (args.sweep,))
     onset = diagram.up_onset_speed
     report = {"critical_speed_m_s": diagram.ramp_down_speed, "method": "bifurcation",
               "model": args.model, "up_sweep_onset_m_s": onset,
@@ -481,7 +485,8 @@ def main(argv=None):
         args = parser.parse_args(argv)
         if args.command is None:
             raise CliInputError("expected a command: simulate, assess, compare, "
-                                "critical-speed, phase-plane or conicity (see rail-exudyn --help)")
+                                "critical-speed, phase-plane or conicity (see "
+                                "rail-exudyn --help)")
         if args.command == "simulate":
             return _cmd_simulate(args)
         if args.command == "assess":

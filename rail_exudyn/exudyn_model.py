@@ -255,7 +255,10 @@ class _Model:
                                         e.rotational_damping, e.preload, e.name)
                 if any(f > 0.0 for f in e.friction):
                     self._add_friction(e)
-        self.yaw_dampers = [e for e in self.elements if e.kind == "yaw_damper"]
+        # a Maxwell element with c = 0 carries no force (c u' = F = 0): left out, as the ODE
+        # model does
+        self.yaw_dampers = [e for e in self.elements
+                            if e.kind == "yaw_damper" and e.damping[0] > 0.0]
         if self.yaw_dampers:
             self._add_yaw_dampers()
         self.drawbars = []
