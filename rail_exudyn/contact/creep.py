@@ -66,6 +66,7 @@ __all__ = [
     "Polach",
     "CREEP_LAWS",
     "make_creep_law",
+    "creep_law_from_params",
     "POLACH_DRY",
     "POLACH_WET",
 ]
@@ -402,3 +403,24 @@ def make_creep_law(name, **options):
             f"make_creep_law: creep law {name!r} is unknown; expected one of "
             f"{', '.join(repr(k) for k in CREEP_LAWS)}") from exc
     return cls(**options)
+
+
+def creep_law_from_params(contact):
+    """The creep law a vehicle's ``[contact]`` table asks for, with its options.
+
+    Parameters
+    ----------
+    contact : rail_exudyn.vehicle.ContactParams
+        Duck-typed: ``creep_law``, ``friction`` and (Polach) ``polach`` are read.
+
+    Returns
+    -------
+    CreepLaw
+    """
+    options = {}
+    if contact.creep_law in ("shen_hedrick_elkins", "heuristic"):
+        options = {"friction": contact.friction}
+    elif contact.creep_law == "polach":
+        p = contact.polach
+        options = {"friction": contact.friction, "kA": p.kA, "kS": p.kS, "A": p.A, "B": p.B}
+    return make_creep_law(contact.creep_law, **options)

@@ -32,7 +32,7 @@ from math import cos as _cos
 from math import sin as _sin
 from math import sqrt as _sqrt
 
-from .creep import make_creep_law
+from .creep import creep_law_from_params
 from .table import read_contact_table
 
 __all__ = ["TableWheelsetContact", "table_wheelset_contact_from_params", "ROLL_MOMENTS"]
@@ -222,13 +222,7 @@ def table_wheelset_contact_from_params(contact, wheelset):
     TableFileError
         If the table file is unreadable or malformed.
     """
-    options = {}
-    if contact.creep_law in ("shen_hedrick_elkins", "heuristic"):
-        options = {"friction": contact.friction}
-    elif contact.creep_law == "polach":
-        p = contact.polach
-        options = {"friction": contact.friction, "kA": p.kA, "kS": p.kS, "A": p.A, "B": p.B}
-    law = make_creep_law(contact.creep_law, **options)
+    law = creep_law_from_params(contact)
     return TableWheelsetContact(read_contact_table(contact.table), wheelset.nominal_radius,
                                 contact.shear_modulus, law, contact.coefficient_scale,
                                 contact.table_roll_moment)

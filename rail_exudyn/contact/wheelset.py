@@ -19,7 +19,7 @@ Output conventions (per wheel, documented in docs/contact-geometry.md):
 
 import math
 
-from .creep import make_creep_law
+from .creep import creep_law_from_params
 from .flange import flange_force
 from .geometry import wheel_contacts
 from .hertz import hertz_constant, hertz_ellipse, kalker_creep_coefficients, wheel_rail_curvatures
@@ -196,13 +196,7 @@ def wheelset_contact_from_params(contact, wheelset, static_wheel_load):
         s = contact.coefficient_scale
         coeffs = (contact.f11 * s, contact.f22 * s, contact.f23 * s, contact.f33 * s)
         scale_with_load = False
-    options = {}
-    if contact.creep_law in ("shen_hedrick_elkins", "heuristic"):
-        options = {"friction": contact.friction}
-    elif contact.creep_law == "polach":
-        p = contact.polach
-        options = {"friction": contact.friction, "kA": p.kA, "kS": p.kS, "A": p.A, "B": p.B}
-    law = make_creep_law(contact.creep_law, **options)
+    law = creep_law_from_params(contact)
     return WheelsetContact(r0, wheelset.contact_half_distance, contact.conicity,
                            contact.normal_law, kn, contact.normal_damping, law, coeffs, n0,
                            scale_with_load, contact.flange_clearance, contact.flange_stiffness)
