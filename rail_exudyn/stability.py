@@ -44,8 +44,17 @@ from .errors import SimulationInputError
 from .inputs import check_positive, check_speed_range
 from .ode_model import build_ode_model
 
+# the nonlinear methods live in rail_exudyn.hunting; they are re-exported here so that every
+# critical-speed method is one import away (stability.linear_critical_speed,
+# stability.nonlinear_critical_speed, ...)
+from .hunting import (bifurcation_diagram, nonlinear_critical_speed,  # noqa: E402,F401
+                      phase_plane_runs, plot_bifurcation, plot_phase_planes,
+                      ramp_down_critical_speed)
+
 __all__ = ["ModalResult", "CriticalSpeedResult", "linear_eigenvalues",
-           "linear_critical_speed", "plot_root_locus", "EIGEN_BACKENDS", "STABILITY_STATUS"]
+           "linear_critical_speed", "plot_root_locus", "EIGEN_BACKENDS", "STABILITY_STATUS",
+           "nonlinear_critical_speed", "ramp_down_critical_speed", "bifurcation_diagram",
+           "plot_bifurcation", "phase_plane_runs", "plot_phase_planes"]
 
 STABILITY_STATUS = {
     "ok": "Critical speed found.",
@@ -61,7 +70,7 @@ def _ode_backend(vehicle, speed):
     Jacobian of the full right-hand side at the steady state (``OdeModel.jacobian``), i.e.
     with the tangent of the law: the static spin creep forces of coned wheels use part of
     the friction budget, so the tangent creep stiffness is lower than Kalker's and so is the
-    critical speed (docs/validation.md §2).
+    critical speed (docs/hunting.md §1).
     """
     model = build_ode_model(vehicle, speed)
     lam, vec = np.linalg.eig(model.jacobian())
