@@ -79,7 +79,9 @@ def save_run(result, path):
     """Save one run compactly (time histories plus status) as a .npz file.
 
     The raw runs of searches and sweeps (``rail-exudyn critical-speed ... --out DIR`` puts
-    them in DIR/runs/); :func:`load_run` reads them back.
+    them in DIR/runs/); :func:`load_run` reads them back. The series are stored in single
+    precision (relative resolution 6e-8, ample for inspection and plots; about 2.5 MB for
+    10 s of the full car), the time in double.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -87,7 +89,7 @@ def save_run(result, path):
             "speed": result.speed, "event_time": result.event_time,
             "metadata": jsonable(dict(result.metadata))}
     np.savez_compressed(path, t=result.t, _meta=np.array(json.dumps(meta)),
-                        **result.series)
+                        **{k: np.asarray(v, dtype=np.float32) for k, v in result.series.items()})
     return path
 
 
@@ -97,7 +99,7 @@ def load_run(path):
 
     with np.load(path) as data:
         meta = json.loads(str(data["_meta"]))
-        series = {k: data[k] for k in data.files if k not in ("t", "_meta")}
+        series = {k: data[k].astype(float) for k in data.files if k not in ("t", "_meta")}
         t = data["t"]
     return Result(t, series, meta["status"], meta["message"], meta["model"], meta["speed"],
                   meta["event_time"], meta["metadata"])

@@ -450,7 +450,8 @@ def _sweep(vehicle, speeds, model, t_per_speed, amplitude, dt=None, refine=None,
     interval is run again from the earlier speed's end state in steps of ``refine`` [m/s]
     until the change reappears, so the end of a branch is located to ``refine``. With
     ``stop_at_branch_end`` the sweep ends at the first speed where an unstable branch has
-    ended (the ramp-down needs nothing below it). Module-level (picklable) so that the up and down sweeps can run in parallel processes.
+    ended (the ramp-down needs nothing below it). Module-level (picklable) so that the up
+    and down sweeps can run in parallel processes.
     """
     disturbance = {"wheelset1.y": amplitude}
 
@@ -549,9 +550,9 @@ def ramp_down_critical_speed(vehicle, v_start, v_stop, step=2.0, fine_step=0.5,
     ``amplitude`` of wheelset 1 must grow to a limit cycle), each speed held for
     ``t_per_speed`` and continued from the previous end state, so the vehicle stays on its
     limit cycle as long as one exists. Where it dies, the last step is repeated in steps of
-    ``fine_step`` from the last limit-cycle state, and the ramp ends. A stepped ramp rather than a continuous
-    one, so that every speed is judged by the same criteria (:func:`classify_response`) as
-    the bisection.
+    ``fine_step`` from the last limit-cycle state, and the ramp ends. A stepped ramp rather
+    than a continuous one, so that every speed is judged by the same criteria
+    (:func:`classify_response`) as the bisection.
 
     Returns
     -------
@@ -680,8 +681,10 @@ def plot_bifurcation(diagram, path, title="", every_wheelset=False):
         series = (sweep.wheelset_amplitudes if every_wheelset
                   else {"wheelset1.y": sweep.amplitudes})
         for name, amps in series.items():
+            # one colour per wheelset, one line style per sweep
+            colour = f"C{(int(name[len('wheelset'):-2]) - 1) % 10}"
             ax.plot(sweep.speeds, 1e3 * np.asarray(amps, dtype=float), marker=marker, ms=3.5,
-                    ls=ls, lw=1.0, label=f"{name[:-2]}, {label}")
+                    ls=ls, lw=1.0, color=colour, label=f"{name[:-2]}, {label}")
     if diagram.ramp_down_speed is not None:
         ax.axvline(diagram.ramp_down_speed, color="grey", ls=":",
                    label=f"down sweep keeps the cycle to {diagram.ramp_down_speed:.1f} m/s")
