@@ -33,7 +33,7 @@ __all__ = ["main"]
 _ARGS = (1.2e-3, -0.8e-3, 0.05, 1.0e5, 1.40e7, 1.29e7, 3.63e4, 1.23e2, 30.0)
 
 
-_TABLE = Path(__file__).resolve().parents[2] / "shared" / "reference" / \
+_TABLE = Path(__file__).resolve().parents[1] / "vehicles" / "tables" / \
     "rsgeo-s1002-uic60-1in40.dat"
 
 

@@ -27,8 +27,8 @@ from rail_exudyn.errors import TableFileError, VehicleConfigError
 from rail_exudyn.vehicle import load_vehicle
 
 ROOT = Path(__file__).resolve().parent.parent
-#: the reference table (cooperrider-car.md §5.1), in the shared folder beside the checkout
-REFERENCE = ROOT.parent / "shared" / "reference" / "rsgeo-s1002-uic60-1in40.dat"
+#: the reference table (cooperrider-car.md §5.1), in the repository (vehicles/tables/README.md)
+REFERENCE = ROOT / "vehicles" / "tables" / "rsgeo-s1002-uic60-1in40.dat"
 HEADER = ('"rh(51)"\t"Normalforce"\t"DATAN(TANDJA(1,1))"\t"a(1,1)"\t"b(1,1)"\t'
           '"BJA(2,1,1)+0,75"\t"R0J(1,1)"\t"c11"\t"c22"\t"c23"\t"BJA(3,1,1)"\t"Penetration"\t'
           '"BJA(2,1,1)+0.75+rh(51)"')
