@@ -16,7 +16,9 @@ A :class:`~rail_exudyn.vehicle.Vehicle` becomes:
   parent body so that stiffness axes are the parent's axes (the wheelset is always marker 1,
   and spins freely about its axle: the pitch stiffness of wheelset elements is zero),
   ``useIntrinsicFormulation=False``, with the static preload of the element as offset so
-  that the reference configuration is the static equilibrium;
+  that the reference configuration is the static equilibrium; an element with
+  ``frame = "track"`` is an ``ObjectConnectorCartesianSpringDamper`` instead (forces along
+  the global axes, which are the track axes on the straight track it is limited to);
 * one ``ObjectGenericODE2`` whose ``forceUserFunction`` applies the wheel–rail forces of
   every wheelset (computed by :mod:`rail_exudyn.contact`) and the frame's track follower.
   A single generic object is the fastest user-function variant measured on Exudyn 1.13.6
@@ -36,8 +38,9 @@ from scipy.spatial.transform import Rotation
 
 import exudyn as exu
 import exudyn.graphics as graphics
-from exudyn.itemInterface import (LoadMassProportional, MarkerBodyMass, MarkerBodyRigid,
-                                  NodeGenericODE1, NodeRigidBodyRotVecLG,
+from exudyn.itemInterface import (LoadMassProportional, MarkerBodyMass, MarkerBodyPosition,
+                                  MarkerBodyRigid, NodeGenericODE1, NodeRigidBodyRotVecLG,
+                                  ObjectConnectorCartesianSpringDamper,
                                   ObjectConnectorRigidBodySpringDamper, ObjectGenericODE1,
                                   ObjectGenericODE2, ObjectRigidBody, VObjectRigidBody)
 
@@ -249,7 +252,9 @@ class _Model:
         for e in self.elements:
             if e.body_b == "frame":
                 attached_to_frame.add(e.body_a)
-            if e.kind == "spring_damper":
+            if e.kind == "spring_damper" and e.frame == "track":
+                self._add_track_spring_damper(e)
+            elif e.kind == "spring_damper":
                 self._add_spring_damper(e.body_b, e.point_b, e.body_a, e.point_a, e.stiffness,
                                         e.damping, e.rotational_stiffness,
                                         e.rotational_damping, e.preload, e.name)
@@ -354,6 +359,45 @@ class _Model:
         mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
             name=name, markerNumbers=[m0, m1], stiffness=stiff, damping=damp,
             offset=offset, useIntrinsicFormulation=False))
+
+    def _add_track_spring_damper(self, e):
+        r"""A spring-damper along fixed track axes (``frame = "track"``, cooperrider-car.md
+        §3.1): ``ObjectConnectorCartesianSpringDamper`` between position markers at the two
+        attachment points, marker 0 on the parent.
+
+        Its force on the child is :math:`-K(\Delta - o) - D\dot\Delta` along the global
+        axes, :math:`\Delta = r_a - r_b` the relative position of the attachment points
+        (child minus parent). The offset :math:`o = \Delta_{ref} - (0, 0, P/k_z)` makes it
+        zero at the reference configuration (attachment points may differ, ``parent_point``)
+        except for the preload P, pushing the child down and the parent up. Global axes are
+        the track axes on straight track, the only track :func:`build_model` accepts for
+        such elements; no rotational stiffness (the loader refuses it).
+        """
+        mbs = self.mbs
+        xa = self._position(e.body_a)
+        xb = self._position(e.body_b)
+        delta_ref = [xa[i] + e.point_a[i] - xb[i] - e.point_b[i] for i in range(3)]
+        offset = list(delta_ref)
+        for i in range(3):
+            if e.preload[i] != 0.0:
+                if e.stiffness[i] <= 0.0:
+                    raise VehicleConfigError(
+                        f"{self.vehicle.source}: [[suspension]] {e.name}: carries a preload "
+                        f"of {e.preload[i]:g} N along axis {i} with zero stiffness")
+                offset[i] -= e.preload[i] / e.stiffness[i]
+        m0 = mbs.AddMarker(MarkerBodyPosition(bodyNumber=self.body[e.body_b],
+                                              localPosition=list(e.point_b)))
+        m1 = mbs.AddMarker(MarkerBodyPosition(bodyNumber=self.body[e.body_a],
+                                              localPosition=list(e.point_a)))
+        mbs.AddObject(ObjectConnectorCartesianSpringDamper(
+            name=e.name, markerNumbers=[m0, m1], stiffness=list(e.stiffness),
+            damping=list(e.damping), offset=offset))
+
+    def _position(self, name):
+        """Reference CG position of a body in vehicle coordinates (the frame: origin)."""
+        if name == "frame":
+            return (0.0, 0.0, 0.0)
+        return next(b.position for b in self.bodies if b.name == name)
 
     def _add_friction(self, e):
         r"""Dry friction of an element: regularised Coulomb, :math:`F_i 	anh(v_i / v_0)`.
@@ -735,12 +779,34 @@ def build_model(vehicle, speed, initial=None, track=None, start_s=None):
         Holds ``mbs`` (an assembled ``exudyn.MainSystem``) and the bookkeeping to read it.
     """
     check_positive("speed", speed)
+    _check_track_frame_elements(vehicle, track)
     if start_s is None:
         start_s = default_start(vehicle) if track is not None else 0.0
     model = _Model(vehicle, float(speed), initial, track=track, start_s=start_s)
     model._index = {name: model.mbs.GetNodeODE2Index(node)
                     for name, node in model.node.items()}
     return model
+
+
+def _check_track_frame_elements(vehicle, track):
+    """Refuse ``frame = "track"`` elements on a track with curvature or cant.
+
+    Such an element acts along the global axes (ObjectConnectorCartesianSpringDamper); they
+    are the track axes only on straight, uncanted track with heading 0 (rail
+    irregularities do not turn the track axes and are allowed).
+    """
+    if track is None:
+        return
+    names = [e.name for e in vehicle.elements() if e.frame == "track"]
+    if not names:
+        return
+    bent = any(seg.curvature_start or seg.curvature_end or seg.superelevation_start
+               or seg.superelevation_end for seg in track.segments)
+    if bent or track.frame(0.0)[2] != 0.0:
+        raise SimulationInputError(
+            f"{vehicle.source}: element {names[0]} has frame = 'track', which the Exudyn "
+            f"model supports on straight track only; track {track.source} has curves or "
+            "cant (use frame = 'parent' there)")
 
 
 def default_start(vehicle):

@@ -286,8 +286,10 @@ def _element_matrices(e):
 
     :math:`\Delta = T q`, :math:`T = [I, -[a]_\times, -I, [b]_\times]`; translational part
     :math:`T^T K T`, rotational part on :math:`\theta_a - \theta_b`, and the geometric
-    stiffness of the preload :math:`F_0 = (0, 0, -P)` on the child (fixed in the parent's
-    axes, applied at the attachment points; docs/derivation.md §2).
+    stiffness of the preload :math:`F_0 = (0, 0, -P)` on the child, applied at the
+    attachment points: fixed in the parent's axes (``frame = "parent"``, docs/derivation.md
+    §2.2) or in the track axes (``frame = "track"``, §2.6: only the lever arms turn,
+    cooperrider-car.md §3.1).
     """
     a = np.array(e.point_a)
     b = np.array(e.point_b)
@@ -302,7 +304,11 @@ def _element_matrices(e):
     K += Rrot.T @ kr @ Rrot
     C += Rrot.T @ cr @ Rrot
     f0 = np.array([0.0, 0.0, -e.preload[2]])
-    if f0[2] != 0.0:
+    if f0[2] != 0.0 and getattr(e, "frame", "parent") == "track":
+        sf, sa, sb = _skew(f0), _skew(a), _skew(b)
+        K[3:6, 3:6] += -sf @ sa
+        K[9:12, 9:12] += sf @ sb
+    elif f0[2] != 0.0:
         sf, sa, sb = _skew(f0), _skew(a), _skew(b)
         K[0:3, 9:12] += sf
         K[3:6, 3:6] += -sf @ sa

@@ -45,7 +45,7 @@ from .inputs import ConfigContext, read_toml, show
 
 __all__ = ["Vehicle", "WheelsetParams", "BodyParams", "ContactParams", "PolachParams",
            "SuspensionSpec", "BodySpec", "ElementSpec", "load_vehicle", "vehicle_from_dict",
-           "parse_override", "TOPOLOGIES", "GRAVITY"]
+           "parse_override", "TOPOLOGIES", "GRAVITY", "ELEMENT_FRAMES"]
 
 #: Gravitational acceleration [m/s^2], the one value used throughout the package.
 GRAVITY = 9.81
@@ -58,6 +58,8 @@ _CREEP_LAWS = ("linear", "shen_hedrick_elkins", "heuristic", "polach")
 _CREEP_COEFFICIENTS = ("kalker", "given")
 _NORMAL_LAWS = ("hertz", "linear")
 _ELEMENT_KINDS = ("spring_damper", "yaw_damper")
+#: Axes of a spring-damper's forces: the parent body's (rotating with it) or the track's.
+ELEMENT_FRAMES = ("parent", "track")
 _BETWEEN_WORDS = ("wheelsets", "bogies", "carbody")
 _LEVEL = {"frame": 0, "carbody": 1, "bogie": 2, "wheelset": 3}
 _NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_\-]*\Z")
@@ -269,6 +271,15 @@ class SuspensionSpec:
         friction F tanh(v / friction_velocity); zeros: none.
     friction_velocity : float
         Regularisation velocity of the friction [m/s].
+    frame : str
+        Spring-damper only: ``"parent"`` (stiffness axes and preload fixed in the parent
+        body's axes) or ``"track"`` (fixed track axes x, y, z whatever the body rotations,
+        cooperrider-car.md §3.1).
+    parent_point : tuple of 3 float or None
+        Spring-damper with ``frame = "track"`` and an explicit ``(child, parent)`` pair
+        only: the attachment point on the parent in the parent's coordinates [m] when it
+        is not the physical point of ``point`` (cooperrider-car.md §3.2); ``None``: the same
+        point.
     """
 
     name: str
@@ -283,10 +294,12 @@ class SuspensionSpec:
     series_stiffness: float | None
     friction: tuple[float, float, float] = (0.0, 0.0, 0.0)
     friction_velocity: float = 0.01
+    frame: str = "parent"
+    parent_point: tuple[float, float, float] | None = None
 
     def __post_init__(self):
         _coerce_tuples(self, ("point", "stiffness", "damping", "rotational_stiffness",
-                              "rotational_damping", "friction"))
+                              "rotational_damping", "friction", "parent_point"))
         if isinstance(self.between, list):
             object.__setattr__(self, "between", tuple(self.between))
 
@@ -350,6 +363,10 @@ class ElementSpec:
         Limiting regularised-Coulomb friction force per translational axis [N].
     friction_velocity : float
         Its regularisation velocity [m/s].
+    frame : str
+        ``"parent"``: stiffness axes and preload in the parent's axes (rotating with it);
+        ``"track"``: along fixed track axes, forces on the relative displacement of the two
+        attachment points, the preload a constant vertical force (cooperrider-car.md §3.1).
     """
 
     name: str
@@ -366,6 +383,7 @@ class ElementSpec:
     preload: tuple[float, float, float]
     friction: tuple[float, float, float] = (0.0, 0.0, 0.0)
     friction_velocity: float = 0.01
+    frame: str = "parent"
 
 
 @dataclass(frozen=True, repr=False)
@@ -468,13 +486,16 @@ class Vehicle:
         for spec in self.suspension:
             for child, parent in _pairs(spec.between, layout):
                 x, y, z = spec.point
+                pp = spec.parent_point
                 if spec.mirror:
-                    sides = (("left", (x, abs(y), z)), ("right", (x, -abs(y), z)))
+                    sides = [("left", (x, abs(y), z)), ("right", (x, -abs(y), z))]
+                    pps = [None, None] if pp is None else \
+                        [(pp[0], abs(pp[1]), pp[2]), (pp[0], -abs(pp[1]), pp[2])]
                 else:
-                    sides = ((None, (x, y, z)),)
-                for side, point in sides:
+                    sides, pps = [(None, (x, y, z))], [pp]
+                for (side, point), ppoint in zip(sides, pps):
                     name = f"{spec.name}.{child}" + (f".{side}" if side else "")
-                    out.append((name, spec, child, parent, point))
+                    out.append((name, spec, child, parent, point, ppoint))
         return out
 
     def _vertical_preloads(self, items):
@@ -487,7 +508,7 @@ class Vehicle:
         for body in ["frame"] + [b.name for b in bodies]:      # parents before children
             if kinds.get(body) == "wheelset":
                 continue                                        # the rail carries it
-            below = [i for i, (_, spec, _, parent, _) in enumerate(items)
+            below = [i for i, (_, spec, _, parent, _, _) in enumerate(items)
                      if parent == body and spec.kind == "spring_damper"
                      and spec.stiffness[2] > 0.0]
             total = load[body]
@@ -523,7 +544,8 @@ class Vehicle:
         -----
         ``point_b`` is the attachment point in the parent's coordinates in the reference
         configuration, :math:`p_b = x_a + p_a - x_b` (positions of the child and parent CGs;
-        the frame's origin is (0, 0, 0)).
+        the frame's origin is (0, 0, 0)), or the template's ``parent_point`` (mirrored like
+        ``point``) when it has one (``frame = "track"`` only).
 
         Preload rule: processing the frame, then the bodies from the top of the suspension
         tree down, each body's load :math:`W_j` (its weight :math:`m_j g`, or
@@ -542,14 +564,15 @@ class Vehicle:
         items = self._expanded()
         fz = self._vertical_preloads(items)
         out = []
-        for (name, spec, child, parent, pa), f in zip(items, fz):
+        for (name, spec, child, parent, pa, pp), f in zip(items, fz):
             xa = bodies[child].position
             xb = _ZERO3 if parent == "frame" else bodies[parent].position
-            pb = tuple(xa[i] + pa[i] - xb[i] for i in range(3))
+            pb = tuple(xa[i] + pa[i] - xb[i] for i in range(3)) if pp is None else pp
             out.append(ElementSpec(name, spec.kind, child, parent, pa, pb, spec.stiffness,
                                    spec.damping, spec.rotational_stiffness,
                                    spec.rotational_damping, spec.series_stiffness,
-                                   (0.0, 0.0, f), spec.friction, spec.friction_velocity))
+                                   (0.0, 0.0, f), spec.friction, spec.friction_velocity,
+                                   spec.frame))
         return tuple(out)
 
     # -- totals ----------------------------------------------------------------------------
@@ -856,6 +879,9 @@ _SPRING_DAMPER = {
                      _ge0, required=False, default=_ZERO3),
     "friction_velocity": _Key("float", "a float > 0 [m/s] (friction regularisation)", _gt0,
                               required=False, default=0.01),
+    "frame": _choice(ELEMENT_FRAMES, required=False, default="parent"),
+    "parent_point": _Key("vec3", "3 finite floats [m] (parent body coordinates)",
+                         required=False),
 }
 _YAW_DAMPER = {
     "name": _SPRING_DAMPER["name"],
@@ -1125,13 +1151,38 @@ def _parse_suspension(ctx, raw, topology):
             spec = SuspensionSpec(name, kind, between, v["point"], v["mirror"],
                                   v["stiffness"], v["damping"], v["rotational_stiffness"],
                                   v["rotational_damping"], None, v["friction"],
-                                  v["friction_velocity"])
+                                  v["friction_velocity"], v["frame"], v["parent_point"])
+            _check_track_frame(ctx, table, item, spec)
         _check_between(ctx, table, item["between"], spec, layout, topology)
         if spec.mirror and spec.point[1] == 0.0:
             raise ctx.bad(table, "point", item["point"], "a nonzero y with mirror = true (the "
                           "mirrored element would coincide with the original)")
         out.append(spec)
     return tuple(out)
+
+
+def _check_track_frame(ctx, table, item, spec):
+    """A spring-damper with ``frame = "track"``: translational only (cooperrider-car.md
+    §3.1: no rotational springs, no shear), no dry friction; ``parent_point`` only there and
+    only with an explicit ``[child, parent]`` pair (a group's parents differ)."""
+    if spec.frame == "track":
+        for key in ("rotational_stiffness", "rotational_damping", "friction"):
+            if any(getattr(spec, key)):
+                raise ctx.bad(table, key, item[key], f"[0, 0, 0] with frame = 'track' "
+                              "(track-fixed elements are translational springs and dampers "
+                              "only)")
+    if spec.parent_point is not None:
+        if spec.frame != "track":
+            raise ctx.bad(table, "parent_point", item["parent_point"],
+                          "no parent_point with frame = 'parent' (only track-fixed elements "
+                          "may have separate attachment points)")
+        if isinstance(spec.between, str):
+            raise ctx.bad(table, "between", item["between"],
+                          "an explicit pair [child, parent] with parent_point (the parents "
+                          f"of the group {spec.between!r} differ)")
+        if spec.mirror and spec.parent_point[1] == 0.0:
+            raise ctx.bad(table, "parent_point", item["parent_point"],
+                          "a nonzero y with mirror = true")
 
 
 def _check_between(ctx, table, raw_between, spec, layout, topology):
@@ -1239,7 +1290,9 @@ def _vehicle_to_raw(v):
             item.update(stiffness=s.stiffness, damping=s.damping,
                         rotational_stiffness=s.rotational_stiffness,
                         rotational_damping=s.rotational_damping, friction=s.friction,
-                        friction_velocity=s.friction_velocity)
+                        friction_velocity=s.friction_velocity, frame=s.frame)
+            if s.parent_point is not None:
+                item["parent_point"] = s.parent_point
             if s.series_stiffness is not None:
                 item["series_stiffness"] = s.series_stiffness
         suspension.append(item)
