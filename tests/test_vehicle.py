@@ -14,8 +14,9 @@ from rail_exudyn.vehicle import (GRAVITY, TOPOLOGIES, BodySpec, ContactParams, E
 
 VEHICLES = Path(__file__).resolve().parents[1] / "vehicles"
 SHIPPED = ["manchester_coach.toml", "abood_khan_carriage.toml", "wheelset_free.toml",
-           "wheelset_restrained.toml", "bogie.toml", "pyrgidis_corail.toml"]
-FULL_CARS = ["manchester_coach.toml", "abood_khan_carriage.toml", "pyrgidis_corail.toml"]
+           "wheelset_restrained.toml", "bogie.toml", "pyrgidis_corail.toml", "cooperrider_car.toml"]
+FULL_CARS = ["manchester_coach.toml", "abood_khan_carriage.toml", "pyrgidis_corail.toml",
+             "cooperrider_car.toml"]
 
 # floating-point sums of a handful of terms: relative error far below 1e-12
 REL = 1e-12
@@ -187,10 +188,15 @@ def test_mirror_of_a_negative_y_point():
 
 @pytest.mark.parametrize("fname", SHIPPED)
 def test_point_b_is_the_same_physical_point(fname):
+    """Unless the template gives a separate parent_point (cooperrider_car.toml; its points
+    are checked against cooperrider-car.md §3.2 in tests/test_cooperrider.py)."""
     v = load_vehicle(VEHICLES / fname)
     pos = {b.name: b.position for b in v.bodies()}
     pos["frame"] = (0.0, 0.0, 0.0)
+    separate = {s.name for s in v.suspension if s.parent_point is not None}
     for e in v.elements():
+        if e.name.split(".")[0] in separate:
+            continue
         world_a = [pos[e.body_a][i] + e.point_a[i] for i in range(3)]
         world_b = [pos[e.body_b][i] + e.point_b[i] for i in range(3)]
         assert world_a == approx3(world_b), e.name
@@ -252,8 +258,9 @@ def test_preloads_balance_full_car(fname):
     pre = {e.name: e.preload[2] for e in els}
     if "anti_roll_yaw.bogie1" in pre:
         assert pre["anti_roll_yaw.bogie1"] == 0.0
-    prim = [e.preload[2] for e in primaries]
+    prim = [e.preload[2] for e in primaries if e.stiffness[2] > 0.0]
     assert max(prim) == pytest.approx(min(prim), rel=REL)
+    assert all(e.preload[2] == 0.0 for e in primaries if e.stiffness[2] == 0.0)
     # the rail carries the rest: 8 equal wheel loads
     rail = sum(e.preload[2] for e in primaries) + g * 4 * v.wheelset.mass
     assert rail == pytest.approx(8 * v.static_wheel_load(), rel=REL)
