@@ -16,9 +16,9 @@ ways to find it, on either model, with the vehicle's own (saturating) creep law 
 :func:`phase_plane_runs` and :func:`plot_phase_planes` give seed 000's phase planes. The
 methods, their figures and why they agree: docs/hunting.md.
 
-Verdicts of one run (:func:`classify_response`, on the lateral displacement of a DOF,
-default ``wheelset1.y``), with A1 and A2 the peak |y| over the second-to-last and the last
-``window`` seconds and A0 the initial disturbance:
+Verdicts of one run (:func:`classify_response`, on the lateral displacement of chosen
+DOFs, by default every wheelset's ``y``), with A1 and A2 the largest peak |y| of any of them
+over the second-to-last and the last ``window`` seconds and A0 the initial disturbance:
 
 ==============  =================================================================
 verdict         criterion
@@ -60,9 +60,17 @@ VERDICTS = {
 _UNSTABLE = ("limit_cycle", "growing", "derailed")
 
 
-def classify_response(result, initial_amplitude, dof="wheelset1.y", window=2.0,
+def classify_response(result, initial_amplitude, dof=None, window=2.0,
                       decay_fraction=0.1, steady=0.02, min_amplitude=5e-4):
     """The verdict of one run (see the module docstring for the criteria).
+
+    Parameters
+    ----------
+    dof : str or sequence of str, optional
+        The lateral displacement(s) judged; default every ``wheelsetN.y`` of the run, whose
+        peaks A1, A2 are then the largest of any wheelset in each window: a vehicle on
+        which one bogie hunts alone hunts, and two bogies exchanging energy (beating) are
+        judged by the larger motion, which is steadier than either.
 
     Returns
     -------
@@ -75,7 +83,12 @@ def classify_response(result, initial_amplitude, dof="wheelset1.y", window=2.0,
         return "derailed", float("nan")
     if result.status == "diverged":
         return "diverged", float("nan")
-    t, y = result.t, np.abs(result[dof])
+    if dof is None:
+        dofs = _lateral_dofs(result) or ["wheelset1.y"]
+    else:
+        dofs = [dof] if isinstance(dof, str) else list(dof)
+    t = result.t
+    y = np.max(np.abs(np.vstack([result[d] for d in dofs])), axis=0)
     t_end = t[-1]
     a2 = float(np.max(y[t >= t_end - window]))
     a1 = float(np.max(y[(t >= t_end - 2.0 * window) & (t < t_end - window)]))
@@ -102,9 +115,10 @@ class Trial:
     speed : float
         [m/s]
     verdict : str
-        A key of :data:`VERDICTS`.
+        A key of :data:`VERDICTS`, judged on every wheelset (:func:`classify_response`).
     amplitude : float
-        Peak |wheelset1.y| over the last window [m] (NaN when the run failed).
+        Peak lateral displacement of any wheelset over the last window [m] (NaN when the
+        run failed).
     amplitudes : dict of str to float
         The same peak for every lateral wheelset DOF ``wheelsetN.y`` [m].
     state : dict or None
@@ -113,6 +127,8 @@ class Trial:
         The run's :class:`~rail_exudyn.result.Result` status and message.
     run_file : str or None
         Where the raw run was saved (``runs_dir``), if it was.
+    hunting : tuple of str
+        The wheelsets whose own verdict is unstable (a bogie can hunt alone).
     """
 
     speed: float
@@ -123,6 +139,7 @@ class Trial:
     status: str
     message: str
     run_file: str = None
+    hunting: tuple = ()
 
     @property
     def unstable(self):
@@ -142,14 +159,19 @@ def _run(vehicle, speed, model, t_end, initial, dt=None):
     raise SimulationInputError(f"model = {model!r}; expected 'exudyn' or 'ode'")
 
 
+def _lateral_dofs(result):
+    """The ``wheelsetN.y`` series of a run, in wheelset order."""
+    names = [n for n in result.series
+             if n.startswith("wheelset") and n.endswith(".y") and n.count(".") == 1]
+    return sorted(names, key=lambda n: int(n[len("wheelset"):-2]))
+
+
 def _lateral_peaks(result, window):
     """Peak |wheelsetN.y| over the last ``window`` seconds, for every wheelset."""
     if not result.success or not len(result.t):
         return {}
     last = result.t >= result.t[-1] - window
-    return {name: float(np.max(np.abs(values[last])))
-            for name, values in result.series.items()
-            if name.startswith("wheelset") and name.endswith(".y") and name.count(".") == 1}
+    return {name: float(np.max(np.abs(result[name][last]))) for name in _lateral_dofs(result)}
 
 
 def _trial(vehicle, speed, model, t_end, initial, reference_amplitude, dt=None,
@@ -161,6 +183,13 @@ def _trial(vehicle, speed, model, t_end, initial, reference_amplitude, dt=None,
     res = _run(vehicle, speed, model, t_end, initial, dt)
     window = min(2.0, t_end / 4.0)
     verdict, amp = classify_response(res, reference_amplitude, window=window)
+    hunting = ()
+    if res.success:
+        hunting = tuple(d[:-2] for d in _lateral_dofs(res)
+                        if classify_response(res, reference_amplitude, dof=d,
+                                             window=window)[0] in _UNSTABLE)
+    elif verdict in _UNSTABLE:
+        hunting = tuple(d[:-2] for d in _lateral_dofs(res))
     run_file = None
     if runs_dir is not None:
         from .export import save_run
@@ -168,7 +197,7 @@ def _trial(vehicle, speed, model, t_end, initial, reference_amplitude, dt=None,
         run_file = str(save_run(res, Path(runs_dir) / f"{label}_{speed:08.3f}.npz"))
     state = end_state(res) if res.success else None
     return Trial(float(speed), verdict, amp, _lateral_peaks(res, window), state, res.status,
-                 res.message, run_file)
+                 res.message, run_file, hunting)
 
 
 def end_state(result):
@@ -406,7 +435,8 @@ class Sweep:
         [m/s], including the refinement points.
     verdicts : list of str
     amplitudes : list of float
-        Peak |wheelset1.y| over the last window of each speed's run [m].
+        Peak lateral displacement of any wheelset over the last window of each speed's run
+        (the one the verdict is judged on) [m].
     wheelset_amplitudes : dict of str to list of float
         The same for every ``wheelsetN.y`` (NaN where the run failed).
     trials : list of Trial
@@ -446,9 +476,12 @@ def _sweep(vehicle, speeds, model, t_per_speed, amplitude, dt=None, refine=None,
            runs_dir=None, label="sweep", progress=None, stop_at_branch_end=False):
     """One continuation sweep: each speed starts from the previous run's end state.
 
-    Where the verdict changes between stable and unstable from one speed to the next, the
-    interval is run again from the earlier speed's end state in steps of ``refine`` [m/s]
-    until the change reappears, so the end of a branch is located to ``refine``. With
+    Where the verdict changes between stable and unstable from one speed to the next, or
+    the set of wheelsets that hunt changes (one bogie's branch ends while the other's goes
+    on), the interval is run again from the earlier speed's end state in steps of
+    ``refine`` [m/s], the later speed included, until the change reappears; the coarse run
+    is replaced by the fine ones, so every run continues from its neighbour in speed and
+    the end of a branch is located to ``refine``. With
     ``stop_at_branch_end`` the sweep ends at the first speed where an unstable branch has
     ended (the ramp-down needs nothing below it). Module-level (picklable) so that the up
     and down sweeps can run in parallel processes.
@@ -474,24 +507,34 @@ def _sweep(vehicle, speeds, model, t_per_speed, amplitude, dt=None, refine=None,
             progress(label, tr.speed, tr.verdict, tr.amplitude)
         return tr
 
-    trials, initial, prev = [], (disturbance, amplitude), None
-    for v in speeds:
+    def changed(a, b):
+        return a.unstable != b.unstable or a.hunting != b.hunting
+
+    trials, initial, prev, i = [], (disturbance, amplitude), None, 0
+    while i < len(speeds):
+        v = speeds[i]
         tr = one(v, initial)
-        if (refine and prev is not None and prev.unstable != tr.unstable
+        if (refine and prev is not None and changed(prev, tr)
                 and abs(v - prev.speed) > 1.5 * refine):
+            # a branch ends (or begins) between prev and v: run the interval again from
+            # prev's end state in steps of refine, v included, until the change reappears;
+            # the coarse run at v is replaced by the fine ones
             direction = 1.0 if v > prev.speed else -1.0
-            fine_init = next_initial(prev)
-            n = int(np.floor(abs(v - prev.speed) / refine - 1e-9))
+            n = int(np.ceil(abs(v - prev.speed) / refine - 1e-9))
+            start = next_initial(prev)
             for k in range(1, n + 1):
-                fine = one(prev.speed + direction * k * refine, fine_init)
-                trials.append(fine)
-                fine_init = next_initial(fine)
-                if fine.unstable != prev.unstable:
+                tr = one(v if k == n else prev.speed + direction * k * refine, start)
+                start = next_initial(tr)
+                if changed(prev, tr):
                     break
+                trials.append(tr)
         trials.append(tr)
         if stop_at_branch_end and not tr.unstable and (prev is None or prev.unstable):
             # no branch at the start, or the branch has just ended
             break
+        # the next coarse speed beyond the last one run
+        i = next((j for j in range(i, len(speeds))
+                  if (speeds[j] - tr.speed) * (speeds[-1] - speeds[0]) > 1e-9), len(speeds))
         initial, prev = next_initial(tr), tr
     descending = len(speeds) > 1 and speeds[-1] < speeds[0]
     trials.sort(key=lambda t: -t.speed if descending else t.speed)
@@ -678,8 +721,9 @@ def plot_bifurcation(diagram, path, title="", every_wheelset=False):
                                      (diagram.down, "down (continuation)", "s", "--")):
         if not sweep.speeds:
             continue
-        series = (sweep.wheelset_amplitudes if every_wheelset
-                  else {"wheelset1.y": sweep.amplitudes})
+        series = (sweep.wheelset_amplitudes if every_wheelset else
+                  {"wheelset1.y": sweep.wheelset_amplitudes.get("wheelset1.y",
+                                                                sweep.amplitudes)})
         for name, amps in series.items():
             # one colour per wheelset, one line style per sweep
             colour = f"C{(int(name[len('wheelset'):-2]) - 1) % 10}"
