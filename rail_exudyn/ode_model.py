@@ -38,6 +38,11 @@ place of the linearised normal force; the flange spring
 torque. With ``creep_law = "linear"``, no flange contact and no spin :math:`f_{nl} = 0`
 and the model is exactly linear.
 
+With ``[contact] geometry = "table"`` nothing of the contact is linearised: each
+wheelset's pose is built from q (docs/derivation.md §3.7) and
+:meth:`~rail_exudyn.contact.table_wheelset.TableWheelsetContact.evaluate`, the function the
+Exudyn model calls, gives its whole contact force and moment in :math:`f_{nl}`.
+
 Examples
 --------
 >>> from rail_exudyn import load_vehicle
@@ -386,6 +391,11 @@ class OdeModel:
         True when each wheelset has its spin perturbation as a first-order state.
     yaw_dampers : tuple of ElementSpec
         The yaw dampers with u states (damping > 0), in the order of ``aux_names``.
+    table_sink : float
+        With the tabulated contact: the height Z of every wheelset centre above the
+        table's reference position at q = 0 (the static sink
+        :meth:`~rail_exudyn.contact.table_wheelset.TableWheelsetContact.static_sink`, the
+        Exudyn model's start); 0 for the coned wheels.
     frictions : tuple
         Elements with dry friction, ``(DOF indices, T (3, k), limits F [N], 1/v0 [s/m],
         name)``: the tangent :math:`F/v_0` of :math:`F\tanh(v/v_0)` is in C, the rest in
@@ -413,7 +423,20 @@ class OdeModel:
     spin: bool
     yaw_dampers: tuple
     frictions: tuple = ()
+    table_sink: float = 0.0
     _cache: dict = field(default_factory=dict)
+
+    @property
+    def table(self):
+        """True for ``[contact] geometry = "table"``: no linearised contact, the table
+        contact's force and moment are evaluated in :math:`f_{nl}` (docs/derivation.md
+        §3.7)."""
+        return getattr(self.contact, "geometry", "conicity") == "table"
+
+    @property
+    def spin_radius(self):
+        """The radius of the nominal spin V/r0 [m]: the cone's r0, the table's r(0)."""
+        return self.contact.r0 if self.table else self.vehicle.wheelset.nominal_radius
 
     # -- sizes and names ----------------------------------------------------------------
     @property
@@ -496,8 +519,13 @@ class OdeModel:
                 dx = self.rhs(0.0, x)
                 return np.concatenate([dx[n:2 * n], dx[2 * n:]])
 
+            f_start = float(np.max(np.abs(residual(np.zeros(n + nu)))))
             sol = root(residual, np.zeros(n + nu), method="hybr")
-            if not sol.success or not np.all(np.isfinite(sol.x)):
+            # hybr reports "not making good progress" once the residual is at round-off
+            # (the tabulated contact's static state is nanometres from q = 0): accept that
+            converged = sol.success or (np.all(np.isfinite(sol.fun)) and float(
+                np.max(np.abs(sol.fun))) <= max(1e-9, 1e-6 * f_start))
+            if not converged or not np.all(np.isfinite(sol.x)):
                 raise SimulationInputError(
                     f"speed = {self.speed:g} m/s: no steady state of the ODE model found "
                     f"({sol.message})")
@@ -558,7 +586,11 @@ class OdeModel:
                         P[21, cs] = w.tau_s
                     rows.append(P)
                     offs.append(np.concatenate([w.g0, [w.normal_load], w.force0, [w.tau0]]))
-            P, p0 = np.vstack(rows), np.concatenate(offs)
+            if rows:
+                P, p0 = np.vstack(rows), np.concatenate(offs)
+            else:
+                # tabulated contact: no linearised wheel rows
+                P, p0 = np.zeros((0, nst)), np.zeros(0)
             P.setflags(write=False)
             p0.setflags(write=False)
             self._cache["P"] = (P, p0)
@@ -583,7 +615,7 @@ class OdeModel:
     @property
     def _active_always(self):
         return self.nonlinear_creep or self.nonlinear_normal or self.spin or \
-            bool(self.frictions)
+            bool(self.frictions) or self.table
 
     def f_nl(self, q, q_dot, u=None):
         r"""Nonlinear generalised forces :math:`f_{nl}` on q [N, N m], shape (n,).
@@ -635,13 +667,16 @@ class OdeModel:
         out_u = np.zeros(self.n_aux)
         contact = self.contact
         P, p0 = self._quantity_matrix()
-        clearance, k_flange = contact.clearance, contact.k_flange
         if self.frictions:
             # dry friction minus its tangent; rates of the attachment points in the
             # parent's axes (first order), all elements stacked
             tf, limits, inv_v0 = self._cache["friction"]
             rate = tf @ x[n:2 * n]
             out += tf.T @ (limits * (inv_v0 * rate - np.tanh(inv_v0 * rate)))
+        if self.table:
+            self._table_forces(x, out, out_u)
+            return out, out_u
+        clearance, k_flange = contact.clearance, contact.k_flange
         if not (self.nonlinear_creep or self.nonlinear_normal or self.spin):
             if not k_flange or np.max(np.abs(x[self._cache["iy"]])) <= clearance:
                 return out, out_u
@@ -723,6 +758,81 @@ class OdeModel:
             out[idx[3]] += mz
         return out, out_u
 
+    def _table_pose(self, x, k, idx):
+        r"""Pose and velocities of wheelset k in track axes for the table contact (§3.7).
+
+        Position :math:`(0, y, h + Z_s + z)` (h the axle height of the table's reference,
+        :math:`Z_s` = :attr:`table_sink`), rotation :math:`R = R_z(\psi)R_x(\varphi)` (the
+        yaw-roll sequence the table contact reads back exactly, docs/contact-table.md
+        (T2); the spin angle does not enter), velocity :math:`(V, \dot y, \dot z)`,
+        angular velocity :math:`\dot\psi e_z + \dot\varphi R_z e_x + \Omega R e_y` with
+        :math:`\Omega = V/r(0)` (+ the spin perturbation with ``spin``).
+        """
+        n = self.n_dof
+        iy, iz, ir, ip = idx
+        phi, psi = x[ir], x[ip]
+        cp, sp = math.cos(phi), math.sin(phi)
+        cy, sy = math.cos(psi), math.sin(psi)
+        rot = (cy, -sy * cp, sy * sp,
+               sy, cy * cp, -cy * sp,
+               0.0, sp, cp)
+        omega_spin = self.speed / self.contact.r0
+        if self.spin:
+            omega_spin += x[self._spin_col(k)]
+        phid, psid = x[n + ir], x[n + ip]
+        omega = (phid * cy - omega_spin * sy * cp, phid * sy + omega_spin * cy * cp,
+                 psid + omega_spin * sp)
+        pos = (0.0, x[iy], self.contact.z_nom + self.table_sink + x[iz])
+        vel = (self.speed, x[n + iy], x[n + iz])
+        return pos, rot, vel, omega
+
+    def _table_forces(self, x, out, out_u):
+        r"""Add every wheelset's table contact to the generalised forces (§3.7).
+
+        The track-axes force F and moment M about the centre of
+        :meth:`~rail_exudyn.contact.table_wheelset.TableWheelsetContact.evaluate` act on
+        (y, z, roll, yaw) as :math:`(F_y, F_z, M_x, M_z)` (the small-rotation DOFs' conjugate
+        forces, as the linearised coned contact's); :math:`F_x` (no x DOF) and the axle
+        torque are dropped, or with ``spin`` the torque about the first-order axle
+        :math:`(-\psi, 1, \varphi)` drives the spin state, with the gyroscopic moments of the
+        spin perturbation.
+        """
+        n = self.n_dof
+        evaluate = self.contact.evaluate
+        speed = self.speed
+        spin = self.spin
+        iyy = self.vehicle.wheelset.inertia[1]
+        xl = x.tolist()
+        for k, (_, idx, _) in enumerate(self.wheelsets):
+            pos, rot, vel, omega = self._table_pose(xl, k, idx)
+            force, moment, _, _ = evaluate(pos, rot, vel, omega, speed)
+            iy, iz, ir, ip = idx
+            mx, mz = moment[0], moment[2]
+            if spin:
+                ks = self._spin_col(k)
+                omega_s = xl[ks]
+                out_u[ks - 2 * n] = moment[1] - xl[ip] * moment[0] + xl[ir] * moment[2]
+                mx += iyy * omega_s * xl[n + ip]
+                mz -= iyy * omega_s * xl[n + ir]
+            out[iy] += force[1]
+            out[iz] += force[2]
+            out[ir] += mx
+            out[ip] += mz
+
+    def table_wheel_states(self, X):
+        """Per-wheel outputs of the table contact for states X, ``[(left, right), ...]``
+        per wheelset, each a list over the rows of X (``WHEEL_OUTPUTS`` tuples)."""
+        evaluate = self.contact.evaluate
+        out = []
+        for k, (_, idx, _) in enumerate(self.wheelsets):
+            left, right = [], []
+            for row in np.atleast_2d(X).tolist():
+                _, _, lw, rw = evaluate(*self._table_pose(row, k, idx), self.speed)
+                left.append(lw)
+                right.append(rw)
+            out.append((left, right))
+        return out
+
     def rhs(self, t, x):
         r"""Right-hand side of the first-order system, :math:`\dot x = A x + b(x)`.
 
@@ -761,12 +871,22 @@ class OdeModel:
         dict of str to ndarray, each shape (n_t,)
             ``<wheelset>.<left|right>.<output>`` (Q, Y, N, Fx, Fy, Mz, xi_x, xi_y, phi,
             flange, penetration), from the same linearised contact as the equations: the
-            forces the equations apply, along the first-order contact frame.
+            forces the equations apply, along the first-order contact frame. With the
+            tabulated contact: the outputs of its ``evaluate`` at each state.
         """
+        out = {}
+        if self.table:
+            # the table contact's own outputs, evaluated at every sample
+            for (name, _, _), (left, right) in zip(self.wheelsets,
+                                                   self.table_wheel_states(X)):
+                for side, vals in (("left", left), ("right", right)):
+                    arr = np.array(vals, dtype=float).reshape(-1, len(WHEEL_OUTPUTS))
+                    for j, o in enumerate(WHEEL_OUTPUTS):
+                        out[f"{name}.{side}.{o}"] = arr[:, j].copy()
+            return out
         P, p0 = self._quantity_matrix()
         vals = X @ P.T + p0
         contact = self.contact
-        out = {}
         k = 0
         for name, idx, wheels in self.wheelsets:
             y = X[:, idx[0]]
@@ -839,7 +959,7 @@ def build_ode_model(vehicle, speed, nonlinear_normal=None, spin=False):
     SimulationInputError
         If the speed is not a positive finite number.
     VehicleConfigError
-        For ``[contact] geometry = "table"`` (the ODE model has no tabulated contact).
+        For a suspension element kind the ODE model does not have.
 
     Notes
     -----
@@ -848,15 +968,26 @@ def build_ode_model(vehicle, speed, nonlinear_normal=None, spin=False):
     bodies (the frame is ground; the DOFs the ODE model does not have, x of every body
     and the wheelsets' spin, are held at zero); the wheelsets' gyroscopic coupling
     :math:`\pm I_{yy} V/r_0` between roll and yaw; the linearised contact of both wheels
-    of every wheelset (:class:`WheelLinearisation`).
+    of every wheelset (:class:`WheelLinearisation`). With ``[contact] geometry = "table"``
+    nothing of the contact is linearised: K and C hold the suspension and gyroscopic
+    terms only (r0 = the table's r(0)), q = 0 is the table's static sink
+    (:attr:`OdeModel.table_sink`, the Exudyn model's start) and the table contact's force
+    and moment are evaluated in :math:`f_{nl}` (docs/derivation.md §3.7), so the model
+    is always nonlinear and :meth:`OdeModel.jacobian` differentiates it numerically.
     """
     speed = check_positive("speed", speed)
-    if vehicle.contact.geometry != "conicity":
+    if vehicle.contact.geometry not in ("conicity", "table"):
         raise VehicleConfigError(f"{vehicle.source}: [contact] geometry = "
-                                 f"{vehicle.contact.geometry!r}; expected 'conicity' for the ODE "
-                                 "model (it has no tabulated contact; use the Exudyn model)")
+                                 f"{vehicle.contact.geometry!r}; expected 'conicity' or 'table' "
+                                 "for the ODE model")
+    table = vehicle.contact.geometry == "table"
     nonlinear_creep = vehicle.contact.creep_law != "linear"
-    nonlinear_normal = nonlinear_creep if nonlinear_normal is None else bool(nonlinear_normal)
+    if table:
+        # the whole tabulated contact is in f_nl (docs/derivation.md §3.7)
+        nonlinear_normal = False
+    else:
+        nonlinear_normal = (nonlinear_creep if nonlinear_normal is None
+                            else bool(nonlinear_normal))
     spin = bool(spin)
     bodies = vehicle.bodies()
     names = []
@@ -874,7 +1005,10 @@ def build_ode_model(vehicle, speed, nonlinear_normal=None, spin=False):
     K = np.zeros((n, n))
     f0 = np.zeros(n)
     ws = vehicle.wheelset
-    r0 = ws.nominal_radius
+    contact = wheelset_contact_from_params(vehicle.contact, ws, vehicle.static_wheel_load())
+    # the nominal spin V/r0: r0 of the cone, the table's rolling radius r(0) (as the Exudyn
+    # model starts its wheelsets)
+    r0 = contact.r0 if table else ws.nominal_radius
     for b in bodies:
         diag = (b.mass, b.mass, b.mass, *b.inertia)
         for k6, g in enumerate(idx6[b.name]):
@@ -946,14 +1080,22 @@ def build_ode_model(vehicle, speed, nonlinear_normal=None, spin=False):
                 A_uq[k, gi] += ko / c * tx[i]
         A_uu[k, k] = -ko / c
     # wheel-rail contact
-    contact = wheelset_contact_from_params(vehicle.contact, ws, vehicle.static_wheel_load())
+    offsets = np.zeros(n)
+    wheelsets = []
+    if table:
+        # nothing linearised: the table contact's force and moment are all of f_nl, the
+        # static state is the Exudyn model's start (the table's static sink, §3.7)
+        for wname in wheelset_names:
+            wheelsets.append((wname, tuple(idx6[wname][_INDEX6[d]] for d in _W_DOFS), ()))
+        return _finish_model(vehicle, speed, names, aux_names, M, C, K, K_qu, A_uq, A_uv,
+                             A_uu, g_u, f0, offsets, wheelsets, contact, nonlinear_creep,
+                             nonlinear_normal, spin, dampers, frictions,
+                             sink=contact.static_sink(vehicle.static_wheel_load()))
     n_s, pen_s, k_n, coeffs = _static_contact_state(contact, vehicle.static_wheel_load())
     exps = _LOAD_EXPONENTS if contact.scale else (0.0, 0.0, 0.0, 0.0)
     lam, e0 = contact.lam, contact.e0
     cdelta = 1.0 / math.sqrt(1.0 + lam * lam)
     rise = (_reference_penetration(contact) - pen_s) / cdelta
-    offsets = np.zeros(n)
-    wheelsets = []
     iyy = ws.inertia[1]
     for b in bodies:
         offsets[idx6[b.name][2]] = rise
@@ -975,6 +1117,14 @@ def build_ode_model(vehicle, speed, nonlinear_normal=None, spin=False):
                 A_uu[ks, ks] += w.tau_s / iyy
                 g_u[ks] += w.tau0 / iyy
         wheelsets.append((wname, idx, wheels))
+    return _finish_model(vehicle, speed, names, aux_names, M, C, K, K_qu, A_uq, A_uv, A_uu,
+                         g_u, f0, offsets, wheelsets, contact, nonlinear_creep,
+                         nonlinear_normal, spin, dampers, frictions)
+
+
+def _finish_model(vehicle, speed, names, aux_names, M, C, K, K_qu, A_uq, A_uv, A_uu, g_u, f0,
+                  offsets, wheelsets, contact, nonlinear_creep, nonlinear_normal, spin,
+                  dampers, frictions, sink=0.0):
     # rounding residue of the vertical balance (exactly zero in exact arithmetic)
     f0[np.abs(f0) < 1e-9 * vehicle.total_mass() * GRAVITY] = 0.0
     for arr in (M, C, K, K_qu, A_uq, A_uv, A_uu, g_u, f0, offsets):
@@ -984,7 +1134,8 @@ def build_ode_model(vehicle, speed, nonlinear_normal=None, spin=False):
                     A_uv=A_uv, A_uu=A_uu, g_u=g_u, f0=f0, offsets=offsets,
                     wheelsets=tuple(wheelsets), contact=contact,
                     nonlinear_creep=nonlinear_creep, nonlinear_normal=nonlinear_normal,
-                    spin=spin, yaw_dampers=tuple(dampers), frictions=tuple(frictions))
+                    spin=spin, yaw_dampers=tuple(dampers), frictions=tuple(frictions),
+                    table_sink=sink)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -996,10 +1147,15 @@ def default_ode_time_step(model):
     :data:`DEFAULT_ODE_DT` (1 ms), reduced so that :math:`h\,\rho(A) \le 2.5` (ρ the
     spectral radius of the linear system matrix: RK4 is stable for real eigenvalues with
     :math:`h|\sigma| < 2.785` and imaginary ones with :math:`h\omega < 2.83`), rounded down
-    to a whole fraction of 1 ms.
+    to a whole fraction of 1 ms. With the tabulated contact, whose stiffness and creep
+    damping are all in :math:`f_{nl}`, ρ is that of :meth:`OdeModel.jacobian`.
     """
-    rho = float(np.max(np.abs(np.linalg.eigvals(model.first_order_matrix()))))
-    if model.contact.k_flange:
+    if model.table:
+        # the contact's stiffness and creep damping are only in the Jacobian
+        rho = float(np.max(np.abs(np.linalg.eigvals(model.jacobian()))))
+    else:
+        rho = float(np.max(np.abs(np.linalg.eigvals(model.first_order_matrix()))))
+    if getattr(model.contact, "k_flange", 0.0):
         # the flange spring, when engaged, acts on the wheelset mass
         rho = max(rho, math.sqrt(model.contact.k_flange / model.vehicle.wheelset.mass))
     h_max = 2.5 / rho if rho > 0.0 else DEFAULT_ODE_DT
@@ -1036,6 +1192,9 @@ def _initial_state(model, initial):
         x[i + n if dof.endswith("_dot") else i] = val
         given[f"{body}.{dof}"] = val
     c = model.contact
+    if model.table:
+        # no kinematic roll: the table's reference position carries it (as the Exudyn model)
+        return x
     for wname, idx, _ in model.wheelsets:
         if f"{wname}.roll" not in given:
             # kinematic roll of a laterally displaced coned wheelset (as the Exudyn model)
@@ -1050,14 +1209,33 @@ class _Checker:
         P, p0 = model._quantity_matrix()
         self.model = model
         self.iy = np.array([idx[0] for _, idx, _ in model.wheelsets])
-        rows = [(2 * k + j) * _NROW + 3 for k in range(len(model.wheelsets)) for j in (0, 1)]
-        self.P_pen, self.p_pen = np.array(P[rows]), np.array(p0[rows])
-        self.limit_y = model.contact.clearance + FLANGE_CLIMB_MARGIN
+        if model.table:
+            # first-order penetration q0 - cos(delta) (Z + s a_w phi) at the table's y = 0
+            # values: a gross lift check only (the table's range ends a run long before)
+            c = model.contact
+            _, delta, *_, q0 = c.spline.values(0.0)
+            n = model.n_dof
+            P_pen = np.zeros((2 * len(model.wheelsets), P.shape[1]))
+            p_pen = np.full(len(P_pen), q0 - math.cos(delta) * model.table_sink)
+            for k, (_, idx, _) in enumerate(model.wheelsets):
+                for j, s in enumerate((1.0, -1.0)):
+                    P_pen[2 * k + j, idx[1]] = -math.cos(delta)
+                    P_pen[2 * k + j, idx[2]] = -math.cos(delta) * s * c.e0
+            self.P_pen, self.p_pen = P_pen, p_pen
+            self.limit_y = c.y_limit
+            self.what = "the contact table's range"
+        else:
+            rows = [(2 * k + j) * _NROW + 3 for k in range(len(model.wheelsets))
+                    for j in (0, 1)]
+            self.P_pen, self.p_pen = np.array(P[rows]), np.array(p0[rows])
+            self.limit_y = model.contact.clearance + FLANGE_CLIMB_MARGIN
+            self.what = f"flange clearance + {FLANGE_CLIMB_MARGIN * 1e3:.0f} mm"
 
     def quick(self, x):
         """True when the state is fine (on the rails; a NaN fails both comparisons)."""
         return bool(np.abs(x[self.iy]).max() <= self.limit_y
-                    and (self.P_pen @ x + self.p_pen).min() >= -LIFT_LIMIT)
+                    and (self.P_pen @ x + self.p_pen).min() >= -LIFT_LIMIT
+                    and getattr(self.model.contact, "outside", None) is None)
 
     def verdict(self, t, x):
         """``"diverged: ..."`` / ``"derailed: ..."`` for a state, or None."""
@@ -1065,6 +1243,7 @@ class _Checker:
             return None
         if not np.isfinite(x).all():
             return f"diverged: non-finite state at t = {t:.4f} s"
+        outside = getattr(self.model.contact, "outside", None)
         names = [w for w, _, _ in self.model.wheelsets]
         for w, i in zip(names, self.iy):
             y = float(x[i])
@@ -1075,8 +1254,13 @@ class _Checker:
             y = float(x[i])
             if abs(y) > self.limit_y:
                 return (f"derailed: {w} lateral displacement {y * 1e3:.1f} mm exceeds "
-                        f"flange clearance + {FLANGE_CLIMB_MARGIN * 1e3:.0f} mm at "
-                        f"t = {t:.4f} s")
+                        f"{self.what} at t = {t:.4f} s")
+        if outside is not None:
+            # an RK stage went outside the table (never extrapolated), as the Exudyn model
+            return (f"derailed: a wheelset's contact was evaluated at y = "
+                    f"{outside * 1e3:.2f} mm, outside the contact table (|y| <= "
+                    f"{self.model.contact.y_limit * 1e3:.2f} mm), in the step ending at "
+                    f"t = {t:.4f} s")
         pen = self.P_pen @ x + self.p_pen
         k = int(np.argmin(pen))
         return f"derailed: {names[k // 2]} wheel lifted {-pen[k] * 1e3:.1f} mm at t = {t:.4f} s"
@@ -1111,7 +1295,8 @@ def _rk4(model, x0, t_end, dt, every):
     check = _Checker(model)
     iy = check.iy
     iyd = iy + n
-    clearance = model.contact.clearance if model.contact.k_flange else math.inf
+    clearance = (model.contact.clearance if getattr(model.contact, "k_flange", 0.0)
+                 else math.inf)
     linear_law = not model._active_always
     times, states = [0.0], [x0.copy()]
     x = x0.copy()
@@ -1222,6 +1407,8 @@ def simulate_ode(vehicle, speed, t_end=1.0, dt=None, initial=None, method="rk4",
         raise SimulationInputError(f"model = {model!r}; expected a model built for this "
                                    f"vehicle at speed {speed:g} m/s")
     x0 = _initial_state(model, initial)
+    if model.table:
+        model.contact.outside = None
     wall0 = time.perf_counter()
     if method == "rk4":
         dt = default_ode_time_step(model) if dt is None else check_positive("dt", dt)
@@ -1273,11 +1460,19 @@ def simulate_ode(vehicle, speed, t_end=1.0, dt=None, initial=None, method="rk4",
     metadata.update({"wall_time_s": wall, "t_end_s": t_end,
                      "real_time_factor": (float(t[-1]) / wall) if wall > 0 else float("nan"),
                      "static_wheel_load_N": vehicle.static_wheel_load(),
-                     "static_normal_load_N": model.wheelsets[0][2][0].normal_load,
+                     "static_normal_load_N": _static_normal_load(model),
                      "n_dof": model.n_dof})
     series = _series(model, t, X)
     return Result(t=t, series=series, status=status, message=message, model="ode",
                   speed=speed, event_time=event_time, metadata=metadata)
+
+
+def _static_normal_load(model):
+    """Normal load of a wheel in the static state [N]."""
+    if model.table:
+        x = np.zeros(2 * model.n_dof + model.n_aux)
+        return float(model.table_wheel_states(x)[0][0][0][2])
+    return model.wheelsets[0][2][0].normal_load
 
 
 def _series(model, t, X):
@@ -1289,7 +1484,7 @@ def _series(model, t, X):
         out[f"{name}_dot"] = X[:, n + i].copy()
     out.update(model.wheel_outputs(X))
     if model.spin:
-        omega = model.speed / model.vehicle.wheelset.nominal_radius
+        omega = model.speed / model.spin_radius
         for k, (name, _, _) in enumerate(model.wheelsets):
             out[f"{name}.pitch_dot"] = omega + X[:, model._spin_col(k)]
     for k, e in enumerate(model.yaw_dampers):

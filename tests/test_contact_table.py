@@ -223,10 +223,21 @@ def test_exudyn_run_inside_the_table_settles():
     assert q == pytest.approx(2.0 * car.static_wheel_load(), rel=0.05)
 
 
-def test_ode_model_refuses_the_table():
-    from rail_exudyn.ode_model import build_ode_model
-    with pytest.raises(VehicleConfigError, match="geometry = 'table'"):
-        build_ode_model(_table_vehicle(), 30.0)
+def test_ode_run_outside_the_table_derails():
+    """The ODE model takes the table (docs/derivation.md §3.7) and, like the Exudyn model,
+    ends a run that leaves the table as derailed, and derails at once beyond it."""
+    from rail_exudyn import simulate_ode
+    car = _table_vehicle()
+    res = simulate_ode(car, 30.0, t_end=0.2, initial={"wheelset1.y": 0.02})
+    assert res.status == "derailed", res.message
+    assert "contact table" in res.message
+    assert res.event_time == 0.0
+    res = simulate_ode(car, 30.0, t_end=0.2, initial={"wheelset1.y": 0.016,
+                                                      "wheelset1.y_dot": 0.5})
+    assert res.status == "derailed", res.message
+    assert res.event_time > 0.0
+    res = simulate_ode(car, 30.0, t_end=0.3, initial={"wheelset1.y": 0.001})
+    assert res.status == "ok", res.message
 
 
 def test_vehicle_table_path_relative_to_vehicle_file(tmp_path):

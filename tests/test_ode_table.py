@@ -1,0 +1,93 @@
+"""The ODE model with the tabulated contact (docs/derivation.md §3.7), on the Cooperrider car.
+
+The ODE model evaluates the same TableWheelsetContact as the Exudyn model on a pose built
+from its small-rotation coordinates, so the two formulations differ only in the ODE model's
+first-order inertia, suspension and spin (docs/derivation.md §3.7, §7). Figures in
+docs/validation.md §6.
+"""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rail_exudyn as rx
+from rail_exudyn.ode_model import build_ode_model
+from rail_exudyn.stability import linear_critical_speed
+
+ROOT = Path(__file__).resolve().parent.parent
+CAR = ROOT / "vehicles" / "cooperrider_car.toml"
+
+
+@pytest.fixture(scope="module")
+def car():
+    return rx.load_vehicle(CAR)
+
+
+def test_static_state_is_q_zero_with_the_weight_share_on_every_wheel(car):
+    """q = 0 is the table's static sink; the steady state is within 1e-7 m / rad of it
+    (measured 1.6e-8 m: the vertical part of the centred spin creep force, which the sink
+    neglects), and there every wheel carries the weight share within 0.5 % (measured
+    exactly, < 1e-10 relative)."""
+    model = build_ode_model(car, 60.0)
+    assert model.table and model.table_sink == pytest.approx(
+        model.contact.static_sink(car.static_wheel_load()))
+    x_eq = model.equilibrium()
+    assert np.max(np.abs(x_eq)) < 1e-7
+    q0 = car.static_wheel_load()
+    for name, values in model.wheel_outputs(x_eq[None, :]).items():
+        if name.endswith(".Q"):
+            assert values[0] == pytest.approx(q0, rel=5e-3), name
+            assert values[0] == pytest.approx(q0, rel=1e-6), name
+    # nothing moves in an undisturbed run
+    res = rx.simulate_ode(car, 60.0, t_end=0.5, model=model)
+    assert res.status == "ok", res.message
+    for b in ("carbody", "bogie1", "wheelset1", "wheelset4"):
+        for d in ("y", "z", "roll", "yaw"):
+            assert np.max(np.abs(res[f"{b}.{d}"])) < 1e-7, (b, d)
+
+
+def test_gyroscopic_terms_use_the_table_rolling_radius(car):
+    """The nominal spin is V / r(0) (the Exudyn model's initial spin), not V / h."""
+    model = build_ode_model(car, 50.0)
+    i_r, i_y = model.index("wheelset1.roll"), model.index("wheelset1.yaw")
+    iyy = car.wheelset.inertia[1]
+    assert model.C[i_y, i_r] == pytest.approx(iyy * 50.0 / model.contact.r0, rel=1e-12)
+    assert model.contact.r0 != car.wheelset.nominal_radius
+
+
+def test_time_history_agrees_with_the_exudyn_model(car):
+    """3 s at 60 m/s from 1 mm of wheelset 1: every lateral and yaw DOF within 2 % of its
+    peak (measured 0.1-0.2 %; tests/test_model_agreement.py's criterion for the coned
+    wheels). Roll and bounce are not compared: they are nanometre-scale here and carry the
+    two models' different static ringing (docs/derivation.md §7.2)."""
+    from rail_exudyn.compare import compare_models
+
+    report, res_x, res_o = compare_models(car, 60.0, t_end=3.0,
+                                          initial={"wheelset1.y": 0.001})
+    assert res_x.status == "ok" and res_o.status == "ok"
+    for body in ("wheelset1", "wheelset2", "wheelset3", "wheelset4", "bogie1", "bogie2",
+                 "carbody"):
+        for dof in ("y", "yaw"):
+            name = f"{body}.{dof}"
+            peak = np.max(np.abs(res_x[name]))
+            diff = np.max(np.abs(res_x[name] - np.interp(res_x.t, res_o.t, res_o[name])))
+            print(f"{name}: peak {peak:.3e}, max diff {100 * diff / peak:.2f} % of peak")
+            assert diff < 0.02 * peak, name
+    # the per-wheel outputs come from the same contact function
+    for out in ("Y", "Q"):
+        name = f"wheelset1.left.{out}"
+        peak = np.max(np.abs(res_x[name]))
+        diff = np.max(np.abs(res_x[name] - np.interp(res_x.t, res_o.t, res_o[name])))
+        assert diff < 0.02 * peak, name
+
+
+def test_ode_linear_critical_speed(car):
+    """Eigenvalues of the Jacobian at the steady state: 109.4 m/s at 4.71 Hz (the
+    trailing bogie's hunting mode); docs/validation.md §6."""
+    res = linear_critical_speed(car, 100.0, 120.0, model="ode")
+    print(res)
+    assert res.status == "ok", res.message
+    assert res.speed == pytest.approx(109.45, abs=0.2)
+    assert res.frequency_hz == pytest.approx(4.71, abs=0.02)
