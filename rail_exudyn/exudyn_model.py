@@ -1061,3 +1061,45 @@ def _decay_rate_backend(vehicle, speed):
 
 #: Scan step of the simulation-based backend [m/s] (each point is a simulation).
 _decay_rate_backend.default_step = 10.0
+
+
+def modal_mode_from_simulation(vehicle, speed, t_end=6.0, amplitude=1.0e-4):
+    r"""The least-damped lateral mode of the Exudyn model from a run, by ERA.
+
+    As :func:`dominant_mode_from_simulation` (flange off, wheelset 1 released from
+    ``amplitude``), but every lateral channel is fitted at once by
+    :func:`rail_exudyn.stability.modal_identification`, which separates nearly equal modes
+    (the two bogies' hunting modes of the Cooperrider car, whose wheelset-1 decay fit
+    beats). The default amplitude, 0.1 mm, keeps a tabulated profile and a saturating creep
+    law near their tangents and the rotations well above the size below which Exudyn's
+    Lie-group RK44 drops a step's rotation increment of a body at zero rotation
+    (measured on Exudyn 1.13.6: 2e-8 rad per step is lost, 5e-8 kept).
+
+    Returns
+    -------
+    complex
+        :math:`\sigma + i\omega` [1/s] of the identified mode with the largest real part.
+    """
+    from .stability import modal_identification
+
+    linear = dataclasses.replace(vehicle, contact=dataclasses.replace(
+        vehicle.contact, flange_stiffness=0.0))
+    res = simulate(linear, speed=speed, t_end=t_end, initial={"wheelset1.y": amplitude},
+                   output_interval=DEFAULT_OUTPUT_INTERVAL)
+    if res.status != "ok":
+        raise SimulationInputError(f"speed = {speed!r}: the identification run ended "
+                                   f"{res.status} ({res.message})")
+    lam, _ = modal_identification(res)
+    if not len(lam):
+        raise SimulationInputError(f"speed = {speed!r}: no lateral mode identified in a "
+                                   f"{t_end} s run")
+    return complex(lam[0])
+
+
+def _modal_backend(vehicle, speed):
+    """Eigenvalue backend for rail_exudyn.stability: the least-damped mode by ERA."""
+    lam = modal_mode_from_simulation(vehicle, speed)
+    return np.array([lam]), np.ones((1, 1)), ("wheelset1.y",)
+
+
+_modal_backend.default_step = 5.0

@@ -14,6 +14,11 @@ name to a function ``backend(vehicle, speed) -> (eigenvalues, eigenvectors, stat
   eigenvalue routine linearises in the spinning wheelsets' body axes and does not give the
   time-invariant system); registered on first use, so this module never imports Exudyn. Each
   speed costs a 4 s simulation, so its scan step defaults to 10 m/s before the bisection.
+  The decay fit uses wheelset 1 only and cannot separate nearly equal modes;
+* ``"exudyn_modal"``: the Exudyn model's least-damped lateral mode from a 6 s run by
+  :func:`modal_identification` over all lateral channels (every mode at once; needed where
+  the two bogies' hunting modes are nearly equal, as on the Cooperrider car,
+  docs/validation.md §6).
 
 Status codes of :class:`CriticalSpeedResult` (:data:`STABILITY_STATUS`):
 
@@ -53,6 +58,7 @@ from .hunting import (bifurcation_diagram, nonlinear_critical_speed,  # noqa: E4
 
 __all__ = ["ModalResult", "CriticalSpeedResult", "linear_eigenvalues",
            "linear_critical_speed", "plot_root_locus", "EIGEN_BACKENDS", "STABILITY_STATUS",
+           "modal_identification", "MODAL_CHANNELS",
            "nonlinear_critical_speed", "ramp_down_critical_speed", "bifurcation_diagram",
            "plot_bifurcation", "phase_plane_runs", "plot_phase_planes"]
 
@@ -77,17 +83,91 @@ def _ode_backend(vehicle, speed):
     return lam, vec, model.state_names
 
 
+#: Output channels of :func:`modal_identification` (lateral, yaw and roll of every body),
+#: each scaled by its standard deviation before the fit.
+MODAL_CHANNELS = (("wheelset", ("y", "yaw")), ("bogie", ("y", "yaw", "roll")),
+                  ("carbody", ("y", "yaw", "roll")))
+
+
+def modal_identification(result, t_from=0.5, dt=0.01, order=30, lags=60,
+                         band_hz=(1.0, 15.0), min_contribution=0.01):
+    r"""Eigenvalues of a free response by the eigensystem realisation algorithm (ERA).
+
+    All lateral channels of :data:`MODAL_CHANNELS` present in ``result`` (resampled every
+    ``dt`` from ``t_from``, each scaled to unit standard deviation) are stacked into the
+    block Hankel matrices :math:`H_0 = [y_{i+j}]`, :math:`H_1 = [y_{i+j+1}]` (``lags``
+    block rows); with the rank-``order`` SVD :math:`H_0 pprox U_r S_r V_r^T` the
+    discrete system matrix is :math:`A = S_r^{-1/2} U_r^T H_1 V_r S_r^{-1/2}` and each of
+    its eigenvalues z gives :math:`\lambda = \ln z/\Delta t`. Every mode of the response
+    is identified at once, so two nearly equal modes (the two bogies' hunting) are
+    separated, which a decay fit of one channel cannot do (docs/validation.md §6).
+
+    Returns
+    -------
+    eigenvalues, contributions : ndarray, ndarray
+        Modes with frequency inside ``band_hz`` and modal contribution (norm of the mode in
+        the outputs times its initial amplitude, relative to the largest) at least
+        ``min_contribution`` (spurious modes of a nearly noise-free fit have tiny ones),
+        one per conjugate pair (positive frequency), by decreasing real part.
+    """
+    t = np.asarray(result.t, dtype=float)
+    tt = np.arange(t_from, t[-1] + 1e-9, dt)
+    names = [f"{b.name}.{d}" for kind, dofs in MODAL_CHANNELS
+             for b in _bodies_of(result, kind) for d in dofs]
+    Y = np.array([np.interp(tt, t, result[c]) for c in names if c in result.series])
+    scale = np.std(Y, axis=1, keepdims=True)
+    Y = Y[scale[:, 0] > 0.0] / scale[scale[:, 0] > 0.0]
+    p, n_t = Y.shape
+    k = n_t - lags
+    if k < 2 * order:
+        raise SimulationInputError(f"modal identification: {n_t} samples after "
+                                   f"{t_from} s; expected at least {lags + 2 * order}")
+    H0 = np.vstack([Y[:, i:i + k] for i in range(lags)])
+    H1 = np.vstack([Y[:, i + 1:i + 1 + k] for i in range(lags)])
+    U, sv, Vt = np.linalg.svd(H0, full_matrices=False)
+    r = min(order, int(np.sum(sv > 1e-8 * sv[0])))
+    half = np.diag(sv[:r] ** 0.5)
+    half_inv = np.diag(sv[:r] ** -0.5)
+    A = half_inv @ U[:, :r].T @ H1 @ Vt[:r].T @ half_inv
+    z, W = np.linalg.eig(A)
+    lam = np.log(z.astype(complex)) / dt
+    C = (U[:, :r] @ half)[:p]
+    x0 = half @ Vt[:r, 0]
+    contribution = np.linalg.norm(C @ W, axis=0) * np.abs(np.linalg.solve(W, x0))
+    contribution = contribution / contribution.max()
+    f = lam.imag / (2.0 * math.pi)
+    keep = (f > band_hz[0]) & (f < band_hz[1]) & (contribution >= min_contribution)
+    lam, contribution = lam[keep], contribution[keep]
+    order_ = np.argsort(-lam.real)
+    return lam[order_], contribution[order_]
+
+
+def _bodies_of(result, kind):
+    """Body names of a kind in a Result's series (``wheelset1``, ``bogie2``, ...)."""
+    out = []
+    for key in result.series:
+        body = key.partition(".")[0]
+        if body.startswith(kind) and body not in out and f"{body}.y" in result.series:
+            out.append(body)
+
+    class _B:
+        def __init__(self, name):
+            self.name = name
+    return [_B(b) for b in sorted(out)]
+
+
 #: Linearisations by model name: ``backend(vehicle, speed) -> (eigenvalues (n,),
 #: eigenvectors (n_states, n), state_names)``.
 EIGEN_BACKENDS = {"ode": _ode_backend}
 
 
 def _backend(model):
-    if model == "exudyn" and "exudyn" not in EIGEN_BACKENDS:
+    if model in ("exudyn", "exudyn_modal") and model not in EIGEN_BACKENDS:
         # registered here, on first use, so that this module never imports Exudyn itself
-        from .exudyn_model import _decay_rate_backend
+        from .exudyn_model import _decay_rate_backend, _modal_backend
 
         EIGEN_BACKENDS["exudyn"] = _decay_rate_backend
+        EIGEN_BACKENDS["exudyn_modal"] = _modal_backend
     try:
         return EIGEN_BACKENDS[model]
     except (KeyError, TypeError) as exc:

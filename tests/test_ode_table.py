@@ -91,3 +91,35 @@ def test_ode_linear_critical_speed(car):
     assert res.status == "ok", res.message
     assert res.speed == pytest.approx(109.45, abs=0.2)
     assert res.frequency_hz == pytest.approx(4.71, abs=0.02)
+
+
+@pytest.mark.slow
+def test_exudyn_and_ode_linear_critical_speeds_agree_within_2_percent(car):
+    """Issue 6: the Exudyn model's least-damped mode identified from 6 s runs by ERA over
+    all lateral channels (stability backend "exudyn_modal") against the ODE model's
+    eigenvalues: measured 108.0 m/s, 4.69 Hz against 109.4 m/s, 4.71 Hz (1.3 %; ERA of the
+    ODE model's own 0.1 mm runs crosses at 108.5 m/s, the rest is the amplitude). The
+    wheelset-1 decay fit ("exudyn", 116.5 m/s) cannot separate the two bogies' nearly
+    equal hunting modes and is not used here (docs/validation.md §6)."""
+    ode = linear_critical_speed(car, 100.0, 120.0, model="ode")
+    exu = linear_critical_speed(car, 106.0, 110.0, model="exudyn_modal", step=2.0, tol=0.5)
+    print(ode, exu)
+    assert ode.status == "ok" and exu.status == "ok", (ode.message, exu.message)
+    assert exu.speed == pytest.approx(ode.speed, rel=0.02)
+    assert exu.frequency_hz == pytest.approx(ode.frequency_hz, rel=0.05)
+
+
+def test_modal_identification_recovers_the_ode_eigenvalues(car):
+    """ERA of the ODE model's own 6 s response from 1 um (linear regime) gives its two
+    least-damped Jacobian eigenvalues at 116 m/s (+0.490 and +0.471 1/s, 4.86 / 4.84 Hz),
+    where the wheelset-1 decay fit of 1-4 s reads about -0.08 1/s."""
+    from rail_exudyn.stability import modal_identification
+
+    model = build_ode_model(car, 116.0)
+    eig = np.linalg.eigvals(model.jacobian())
+    eig = eig[(eig.imag > 2 * math.pi * 1.0) & (eig.imag < 2 * math.pi * 15.0)]
+    eig = eig[np.argsort(-eig.real)][:2]
+    res = rx.simulate_ode(car, 116.0, t_end=6.0, initial={"wheelset1.y": 1e-6}, model=model)
+    lam, _ = modal_identification(res)
+    np.testing.assert_allclose(np.sort(lam[:2].real), np.sort(eig.real), atol=5e-3)
+    np.testing.assert_allclose(np.sort(lam[:2].imag), np.sort(eig.imag), rtol=1e-3)
