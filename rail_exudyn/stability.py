@@ -112,7 +112,7 @@ def modal_identification(result, t_from=0.5, dt=0.01, order=30, lags=60,
     """
     t = np.asarray(result.t, dtype=float)
     tt = np.arange(t_from, t[-1] + 1e-9, dt)
-    names = [f"{b.name}.{d}" for kind, dofs in MODAL_CHANNELS
+    names = [f"{b}.{d}" for kind, dofs in MODAL_CHANNELS
              for b in _bodies_of(result, kind) for d in dofs]
     Y = np.array([np.interp(tt, t, result[c]) for c in names if c in result.series])
     scale = np.std(Y, axis=1, keepdims=True)
@@ -149,11 +149,7 @@ def _bodies_of(result, kind):
         body = key.partition(".")[0]
         if body.startswith(kind) and body not in out and f"{body}.y" in result.series:
             out.append(body)
-
-    class _B:
-        def __init__(self, name):
-            self.name = name
-    return [_B(b) for b in sorted(out)]
+    return sorted(out)
 
 
 #: Linearisations by model name: ``backend(vehicle, speed) -> (eigenvalues (n,),
