@@ -96,7 +96,7 @@ def modal_identification(result, t_from=0.5, dt=0.01, order=30, lags=60,
     All lateral channels of :data:`MODAL_CHANNELS` present in ``result`` (resampled every
     ``dt`` from ``t_from``, each scaled to unit standard deviation) are stacked into the
     block Hankel matrices :math:`H_0 = [y_{i+j}]`, :math:`H_1 = [y_{i+j+1}]` (``lags``
-    block rows); with the rank-``order`` SVD :math:`H_0 pprox U_r S_r V_r^T` the
+    block rows); with the rank-``order`` SVD :math:`H_0 \approx U_r S_r V_r^T` the
     discrete system matrix is :math:`A = S_r^{-1/2} U_r^T H_1 V_r S_r^{-1/2}` and each of
     its eigenvalues z gives :math:`\lambda = \ln z/\Delta t`. Every mode of the response
     is identified at once, so two nearly equal modes (the two bogies' hunting) are
