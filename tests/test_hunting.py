@@ -60,7 +60,7 @@ def test_nonlinear_critical_speed_checks_of_the_issue(name, overrides, bisection
     creep law (the tangent of the law about the steady state, ``OdeModel.jacobian``), to the
     bracket; and the Exudyn and ODE values are within 5 % of each other.
 
-    Figures of 2026-12-13 (bisection / ramp, m/s): Manchester ODE 64.3 / 63.75, Exudyn
+    Figures of 2026-12-13 (bisection / ramp, m/s): Manchester ODE 63.5 / 63.75, Exudyn
     64.6 / 64.75, linear 74.8 (92.4 with linear Kalker); seed-000 carriage ODE and Exudyn
     30.9 / 30.75, linear 30.8 (its fold and Hopf point nearly coincide)."""
     from rail_exudyn.hunting import ramp_down_critical_speed
