@@ -1063,6 +1063,10 @@ def _decay_rate_backend(vehicle, speed):
 _decay_rate_backend.default_step = 10.0
 
 
+#: Largest lateral wheelset displacement fitted by :func:`modal_mode_from_simulation` [m].
+_MODAL_AMPLITUDE_LIMIT = 5.0e-3
+
+
 def modal_mode_from_simulation(vehicle, speed, t_end=6.0, amplitude=1.0e-4):
     r"""The least-damped lateral mode of the Exudyn model from a run, by ERA.
 
@@ -1086,9 +1090,19 @@ def modal_mode_from_simulation(vehicle, speed, t_end=6.0, amplitude=1.0e-4):
         vehicle.contact, flange_stiffness=0.0))
     res = simulate(linear, speed=speed, t_end=t_end, initial={"wheelset1.y": amplitude},
                    output_interval=DEFAULT_OUTPUT_INTERVAL)
-    if res.status != "ok":
+    if res.status == "diverged":
         raise SimulationInputError(f"speed = {speed!r}: the identification run ended "
                                    f"{res.status} ({res.message})")
+    # well above the critical speed the motion grows out of the small-motion range (and
+    # without the flange may leave the track): fit only while every wheelset stays within
+    # _MODAL_AMPLITUDE_LIMIT
+    lateral = [k for k in res.series if k.startswith("wheelset") and k.endswith(".y")
+               and k.count(".") == 1]
+    big = np.max(np.abs(np.vstack([res[k] for k in lateral])), axis=0) > _MODAL_AMPLITUDE_LIMIT
+    if res.status != "ok" or np.any(big):
+        keep = np.arange(len(res.t)) < (np.argmax(big) if np.any(big) else len(res.t))
+        res = Result(res.t[keep], {k: v[keep] for k, v in res.series.items()}, "ok",
+                     "cut where the motion left the small-motion range", res.model, res.speed)
     lam, _ = modal_identification(res)
     if not len(lam):
         raise SimulationInputError(f"speed = {speed!r}: no lateral mode identified in a "

@@ -30,8 +30,11 @@ verdict         criterion
                 (1 +- 2 %): a steady oscillation
 ``growing``     A2 > A1 (1 + 2 %) and A2 >= ``min_amplitude``: still growing (counts
                 as unstable)
-``undecided``   none of these (slowly decaying above 10 % of A0): the run was too
-                short; bisection treats it as stable and reports it
+``sustained``   A2 >= ``min_amplitude`` and A2 >= A0 but below A1 (1 - 2 %): an
+                irregular or beating oscillation (two bogies hunting at nearly equal
+                frequencies) that has not died out; counts as unstable
+``undecided``   none of these (slowly decaying above 10 % of A0, or steady below 0.5
+                mm): the run was too short; bisection treats it as stable and reports it
 ``derailed``    the run derailed (unstable); ``diverged``: the run diverged (error)
 ==============  =================================================================
 """
@@ -53,11 +56,15 @@ VERDICTS = {
     "decays": "The disturbance dies out.",
     "limit_cycle": "A steady oscillation (limit cycle).",
     "growing": "The oscillation is still growing.",
+    "sustained": "An irregular or beating oscillation, at least as large as it started.",
     "undecided": "Decaying too slowly to decide in this run.",
     "derailed": "The run derailed.",
     "diverged": "The run diverged.",
 }
-_UNSTABLE = ("limit_cycle", "growing", "derailed")
+_UNSTABLE = ("limit_cycle", "growing", "sustained", "derailed")
+#: A wheelset counts as hunting with at least this last-window peak [m] (classify_response's
+#: ``min_amplitude``).
+_HUNTING_MIN_AMPLITUDE = 5e-4
 
 
 def classify_response(result, initial_amplitude, dof=None, window=2.0,
@@ -99,6 +106,8 @@ def classify_response(result, initial_amplitude, dof=None, window=2.0,
         return "limit_cycle", a2
     if a2 >= min_amplitude and a2 > a1 * (1.0 + steady):
         return "growing", a2
+    if a2 >= min_amplitude and a2 >= initial_amplitude:
+        return "sustained", a2
     return "undecided", a2
 
 
@@ -128,7 +137,8 @@ class Trial:
     run_file : str or None
         Where the raw run was saved (``runs_dir``), if it was.
     hunting : tuple of str
-        The wheelsets whose own verdict is unstable (a bogie can hunt alone).
+        While the run is unstable, the wheelsets whose last-window peak is at least half the
+        largest one (and 0.5 mm): the bogies that hunt (a bogie can hunt alone).
     """
 
     speed: float
@@ -183,21 +193,23 @@ def _trial(vehicle, speed, model, t_end, initial, reference_amplitude, dt=None,
     res = _run(vehicle, speed, model, t_end, initial, dt)
     window = min(2.0, t_end / 4.0)
     verdict, amp = classify_response(res, reference_amplitude, window=window)
+    # the wheelsets that take part: those moving at least half as much as the most moving
+    # one while the vehicle hunts (a per-wheelset verdict would flip with the beating of
+    # two bogies; a bogie whose branch has ended falls far below half within a run)
+    peaks = _lateral_peaks(res, window)
     hunting = ()
-    if res.success:
-        hunting = tuple(d[:-2] for d in _lateral_dofs(res)
-                        if classify_response(res, reference_amplitude, dof=d,
-                                             window=window)[0] in _UNSTABLE)
-    elif verdict in _UNSTABLE:
-        hunting = tuple(d[:-2] for d in _lateral_dofs(res))
+    if verdict in _UNSTABLE and peaks:
+        top = max(peaks.values())
+        hunting = tuple(d[:-2] for d, a in peaks.items()
+                        if a >= max(_HUNTING_MIN_AMPLITUDE, 0.5 * top))
     run_file = None
     if runs_dir is not None:
         from .export import save_run
 
         run_file = str(save_run(res, Path(runs_dir) / f"{label}_{speed:08.3f}.npz"))
     state = end_state(res) if res.success else None
-    return Trial(float(speed), verdict, amp, _lateral_peaks(res, window), state, res.status,
-                 res.message, run_file, hunting)
+    return Trial(float(speed), verdict, amp, peaks, state, res.status, res.message, run_file,
+                 hunting)
 
 
 def end_state(result):

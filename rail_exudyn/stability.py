@@ -9,16 +9,20 @@ name to a function ``backend(vehicle, speed) -> (eigenvalues, eigenvectors, stat
   its first-order system matrix; with a saturating creep law, of the Jacobian of the full
   right-hand side at the steady state, so that the law's tangent about the static spin
   creep forces is what is analysed);
-* ``"exudyn"``: the Exudyn model's dominant lateral mode identified from short
-  simulations (:func:`rail_exudyn.exudyn_model.dominant_mode_from_simulation`: Exudyn's own
-  eigenvalue routine linearises in the spinning wheelsets' body axes and does not give the
-  time-invariant system); registered on first use, so this module never imports Exudyn. Each
-  speed costs a 4 s simulation, so its scan step defaults to 10 m/s before the bisection.
-  The decay fit uses wheelset 1 only and cannot separate nearly equal modes;
-* ``"exudyn_modal"``: the Exudyn model's least-damped lateral mode from a 6 s run by
-  :func:`modal_identification` over all lateral channels (every mode at once; needed where
-  the two bogies' hunting modes are nearly equal, as on the Cooperrider car,
-  docs/validation.md §6).
+* ``"exudyn"``: the Exudyn model's least-damped lateral mode from a 6 s run from a 0.1 mm
+  offset of wheelset 1 (flange off), identified by :func:`modal_identification` over all
+  lateral channels (every mode at once, so nearly equal modes such as the two bogies'
+  hunting modes of the Cooperrider car are separated;
+  :func:`rail_exudyn.exudyn_model.modal_mode_from_simulation`). Exudyn's own eigenvalue
+  routine linearises in the spinning wheelsets' body axes and does not give the
+  time-invariant system. Registered on first use, so this module never imports Exudyn;
+  each speed costs a simulation, so its scan step defaults to 5 m/s before the bisection.
+  Within 0.05 % of the ODE model's linear critical speed on every shipped vehicle
+  (docs/validation.md §2);
+* ``"exudyn_decay"``: the earlier identification, a decay fit of wheelset 1's peaks in a
+  4 s run (:func:`rail_exudyn.exudyn_model.dominant_mode_from_simulation`); it cannot
+  separate nearly equal modes (116.5 m/s on the Cooperrider car, where the modes cross at
+  108 m/s) and is kept for comparison.
 
 Status codes of :class:`CriticalSpeedResult` (:data:`STABILITY_STATUS`):
 
@@ -158,12 +162,12 @@ EIGEN_BACKENDS = {"ode": _ode_backend}
 
 
 def _backend(model):
-    if model in ("exudyn", "exudyn_modal") and model not in EIGEN_BACKENDS:
+    if model in ("exudyn", "exudyn_decay") and model not in EIGEN_BACKENDS:
         # registered here, on first use, so that this module never imports Exudyn itself
         from .exudyn_model import _decay_rate_backend, _modal_backend
 
-        EIGEN_BACKENDS["exudyn"] = _decay_rate_backend
-        EIGEN_BACKENDS["exudyn_modal"] = _modal_backend
+        EIGEN_BACKENDS["exudyn"] = _modal_backend
+        EIGEN_BACKENDS["exudyn_decay"] = _decay_rate_backend
     try:
         return EIGEN_BACKENDS[model]
     except (KeyError, TypeError) as exc:

@@ -95,13 +95,13 @@ def test_car_settles_with_the_weight_share_on_every_wheel(car):
 
 @pytest.mark.slow
 def test_exudyn_linear_critical_speed(car):
-    """Decay rates of short runs (stability.linear_critical_speed, model "exudyn"):
-    116.5 m/s at 4.98 Hz over 40-160 m/s (docs/validation.md); here bracketed
-    around it to keep the run short. The identification fits wheelset 1 only; near 122 m/s
-    the two bogies' nearly equal hunting modes beat and the fit dips below zero again
-    (docs/validation.md), so the bracket ends at 120 m/s."""
-    res = linear_critical_speed(car, 108.0, 120.0, model="exudyn", step=6.0, tol=0.5)
+    """The Exudyn model's linear critical speed (stability backend "exudyn": ERA of 6 s runs
+    over all lateral channels) scanned from 100 m/s: 108.0 m/s at 4.69 Hz, the trailing
+    bogie's hunting mode (docs/validation.md §6). The earlier wheelset-1 decay fit
+    ("exudyn_decay") read 116.5 m/s: the two bogies' nearly equal modes beat in one channel.
+    The ODE comparison (2 %) is tests/test_ode_table.py."""
+    res = linear_critical_speed(car, 100.0, 120.0, model="exudyn", step=5.0, tol=0.5)
     print(res)
     assert res.status == "ok", res.message
-    assert res.speed == pytest.approx(116.5, abs=1.0)
-    assert res.frequency_hz == pytest.approx(4.98, rel=0.05)
+    assert res.speed == pytest.approx(108.0, abs=1.0)
+    assert res.frequency_hz == pytest.approx(4.69, rel=0.03)

@@ -31,6 +31,23 @@ def test_classify_response_on_constructed_histories():
     assert classify_response(_result(0.0002 * osc), 0.0002)[0] == "undecided"
     verdict, amp = classify_response(_result(0.012 * osc), 0.005)
     assert amp == pytest.approx(0.012, rel=1e-3)
+    # two modes at 4.9 and 5.0 Hz (a 10 s beat): the last window is smaller than the one
+    # before, but the motion is larger than it started from: sustained (unstable)
+    beat = (0.004 * np.sin(2 * np.pi * 4.9 * (t + 3.0))
+            + 0.004 * np.sin(2 * np.pi * 5.0 * (t + 3.0)))     # envelope largest at t = 7 s
+    assert classify_response(_result(beat), 0.005)[0] == "sustained"
+    # the same beating started from a larger motion has not been shown to persist: a decay
+    assert classify_response(_result(beat), 0.009)[0] == "decays"
+
+
+def test_the_verdict_judges_every_wheelset():
+    """One bogie hunting alone (wheelset 3 at 8 mm, wheelset 1 at rest) is hunting."""
+    t = np.linspace(0.0, 10.0, 5001)
+    osc = np.sin(2 * np.pi * 5 * t)
+    res = Result(t=t, series={"wheelset1.y": 1e-6 * osc, "wheelset3.y": 0.008 * osc},
+                 status="ok", message="", model="ode", speed=50.0)
+    assert classify_response(res, 0.008) == ("limit_cycle", pytest.approx(0.008, rel=1e-3))
+    assert classify_response(res, 0.008, dof="wheelset1.y")[0] == "decays"
 
 
 @pytest.fixture(scope="module")

@@ -3,9 +3,9 @@
 Both formulations take the same Vehicle and the same contact functions, so their
 differences are modelling differences: the ODE model is the first-order expansion of the
 Exudyn model's contact and suspension about the static state, without the wheelset spin
-(docs/derivation.md). The Exudyn model's linear critical speed comes from the decay rates of
-short runs (rail_exudyn.exudyn_model.dominant_mode_from_simulation), the ODE model's from its
-eigenvalues.
+(docs/derivation.md). The Exudyn model's linear critical speed comes from the modes identified
+in short runs (rail_exudyn.exudyn_model.modal_mode_from_simulation, ERA over all lateral
+channels), the ODE model's from its eigenvalues.
 """
 
 from pathlib import Path
@@ -28,10 +28,12 @@ VEHICLES = Path(__file__).resolve().parent.parent / "vehicles"
     ("manchester_coach", {"contact.conicity": 0.2}),
     ("abood_khan_carriage", {}),
     ("wheelset_restrained", {}),
+    ("pyrgidis_corail", {}),
 ])
 def test_linear_critical_speeds_agree_within_2_percent(name, overrides):
-    """2 %: the issue's bound; measured 0.2-0.3 % (the spin DOF and the finite amplitude of
-    the identification runs are what separates them)."""
+    """2 %: the issue's bound; measured 0.01-0.05 % with the ERA identification (2026-12-13;
+    the earlier wheelset-1 decay fit gave 0.2-0.9 %). The Cooperrider car is in
+    tests/test_ode_table.py."""
     car = rx.load_vehicle(VEHICLES / f"{name}.toml", overrides=overrides)
     ode = linear_critical_speed(car, 10.0, 200.0, model="ode")
     assert ode.status == "ok", ode.message

@@ -96,13 +96,13 @@ def test_ode_linear_critical_speed(car):
 @pytest.mark.slow
 def test_exudyn_and_ode_linear_critical_speeds_agree_within_2_percent(car):
     """Issue 6: the Exudyn model's least-damped mode identified from 6 s runs by ERA over
-    all lateral channels (stability backend "exudyn_modal") against the ODE model's
+    all lateral channels (stability backend "exudyn") against the ODE model's
     eigenvalues: measured 108.0 m/s, 4.69 Hz against 109.4 m/s, 4.71 Hz (1.3 %; ERA of the
     ODE model's own 0.1 mm runs crosses at 108.5 m/s, the rest is the amplitude). The
-    wheelset-1 decay fit ("exudyn", 116.5 m/s) cannot separate the two bogies' nearly
+    wheelset-1 decay fit ("exudyn_decay", 116.5 m/s) cannot separate the two bogies' nearly
     equal hunting modes and is not used here (docs/validation.md §6)."""
     ode = linear_critical_speed(car, 100.0, 120.0, model="ode")
-    exu = linear_critical_speed(car, 106.0, 110.0, model="exudyn_modal", step=2.0, tol=0.5)
+    exu = linear_critical_speed(car, 106.0, 110.0, model="exudyn", step=2.0, tol=0.5)
     print(ode, exu)
     assert ode.status == "ok" and exu.status == "ok", (ode.message, exu.message)
     assert exu.speed == pytest.approx(ode.speed, rel=0.02)
