@@ -537,7 +537,7 @@ def _sweep(vehicle, speeds, model, t_per_speed, amplitude, dt=None, refine=None,
             for k in range(1, n + 1):
                 tr = one(v if k == n else prev.speed + direction * k * refine, start)
                 start = next_initial(tr)
-                if changed(prev, tr):
+                if changed(prev, tr) or k == n:
                     break
                 trials.append(tr)
         trials.append(tr)
