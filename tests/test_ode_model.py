@@ -24,6 +24,8 @@ from rail_exudyn.ode_model import (_element_matrices, _reference_penetration, bu
 from rail_exudyn.result import BODY_DOFS
 from rail_exudyn.stability import linear_critical_speed, linear_eigenvalues
 
+from fd_stiffness import central_difference_stiffness
+
 VEHICLES = Path(__file__).resolve().parent.parent / "vehicles"
 LINEAR = {"contact.creep_law": "linear"}
 
@@ -141,12 +143,7 @@ def test_element_stiffness_is_the_jacobian_of_the_exact_spring():
                         damping=(0.0, 0.0, 0.0), rotational_damping=(0.0, 0.0, 0.0),
                         preload=(0.0, 0.0, 8.0e4))
     k_el, _, _ = _element_matrices(e)
-    h = 1e-6
-    k_fd = np.zeros((12, 12))
-    for j in range(12):
-        dq = np.zeros(12)
-        dq[j] = h
-        k_fd[:, j] = -(_exact_element_forces(e, dq) - _exact_element_forces(e, -dq)) / (2 * h)
+    k_fd = central_difference_stiffness(lambda dq: _exact_element_forces(e, dq))
     np.testing.assert_allclose(k_el, k_fd, rtol=1e-6, atol=1e-6 * np.max(np.abs(k_el)))
 
 

@@ -17,6 +17,8 @@ from rail_exudyn.errors import SimulationInputError, VehicleConfigError
 from rail_exudyn.ode_model import _element_matrices, build_ode_model, simulate_ode
 from rail_exudyn.track import track_from_dict
 
+from fd_stiffness import central_difference_stiffness
+
 VEHICLES = Path(__file__).resolve().parent.parent / "vehicles"
 TRACK = {"suspension.primary.frame": "track", "suspension.secondary.frame": "track"}
 
@@ -46,13 +48,8 @@ def test_track_element_stiffness_is_the_jacobian_of_the_exact_spring(delta_ref):
                         damping=(0.0, 0.0, 0.0), rotational_damping=(0.0, 0.0, 0.0),
                         preload=(0.0, 0.0, 8.0e4), frame="track")
     k_el, _, _ = _element_matrices(e)
-    h = 1e-6
-    k_fd = np.zeros((12, 12))
-    for j in range(12):
-        dq = np.zeros(12)
-        dq[j] = h
-        k_fd[:, j] = -(_exact_track_forces(e, dq, np.array(delta_ref))
-                       - _exact_track_forces(e, -dq, np.array(delta_ref))) / (2 * h)
+    k_fd = central_difference_stiffness(
+        lambda dq: _exact_track_forces(e, dq, np.array(delta_ref)))
     np.testing.assert_allclose(k_el, k_fd, rtol=1e-6, atol=1e-6 * np.max(np.abs(k_el)))
     # and it is not the parent-fixed matrix
     k_parent, _, _ = _element_matrices(SimpleNamespace(**{**vars(e), "frame": "parent"}))
