@@ -51,54 +51,69 @@ def _key_values(items, what):
     return out
 
 
+#: Options several commands share: name -> (flags, keyword arguments of add_argument).
+_SHARED = {
+    "vehicle": (("vehicle",), {"help": "vehicle description (TOML)"}),
+    "speed": (("--speed",), {"type": float, "required": True, "help": "forward speed [m/s]"}),
+    "start-s": (("--start-s",), {"type": float, "default": None,
+                                 "help": "distance along the track of the vehicle centre at "
+                                         "t = 0 [m] (default: the front wheelset at the start "
+                                         "of the track)"}),
+    "dt": (("--dt",), {"type": float, "default": None,
+                       "help": "RK44 step [s] (default: automatic)"}),
+    "set": (("--set",), {"action": "append", "default": [], "metavar": "KEY=VALUE",
+                         "help": "override a vehicle parameter, e.g. contact.conicity=0.1"}),
+    "out": (("--out",), {"required": True, "help": "output directory"}),
+    "quiet": (("--quiet",), {"action": "store_true", "help": "no progress lines"}),
+    "serial": (("--serial",), {"action": "store_true",
+                               "help": "run everything in this process (default: two "
+                                       "processes)"}),
+}
+
+
+def _shared(parser, *names):
+    """Add the shared options ``names`` (keys of :data:`_SHARED`) to a sub-parser."""
+    for name in names:
+        flags, kwargs = _SHARED[name]
+        parser.add_argument(*flags, **kwargs)
+
+
 def _build_parser():
     parser = _Parser(prog="rail-exudyn",
                      description="Railway vehicle dynamics on the Exudyn multibody engine.")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser)
     sim = sub.add_parser("simulate", help="run a vehicle at constant speed and save results")
-    sim.add_argument("vehicle", help="vehicle description (TOML)")
+    _shared(sim, "vehicle")
     sim.add_argument("--track", help="track description (TOML, see docs/track-format.md); "
                                       "default straight perfect track")
-    sim.add_argument("--speed", type=float, required=True, help="forward speed [m/s]")
+    _shared(sim, "speed")
     sim.add_argument("--t-end", type=float, default=None,
                      help="simulated time [s] (default 5 on straight track; with --track, to "
                           "the end of the track)")
-    sim.add_argument("--start-s", type=float, default=None,
-                     help="distance along the track of the vehicle centre at t = 0 [m] "
-                          "(default: the front wheelset at the start of the track)")
-    sim.add_argument("--dt", type=float, default=None, help="RK44 step [s] (default: automatic)")
+    _shared(sim, "start-s", "dt")
     sim.add_argument("--output-interval", type=float, default=DEFAULT_OUTPUT_INTERVAL,
                      help=f"interval between stored samples [s] (default "
                           f"{DEFAULT_OUTPUT_INTERVAL:g})")
-    sim.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                     help="override a vehicle parameter, e.g. contact.conicity=0.1")
+    _shared(sim, "set")
     sim.add_argument("--initial", action="append", default=[], metavar="DOF=VALUE",
                      help="initial disturbance, e.g. wheelset1.y=0.002 [m, rad, m/s]")
-    sim.add_argument("--out", required=True, help="output directory")
-    sim.add_argument("--quiet", action="store_true", help="no progress lines")
+    _shared(sim, "out", "quiet")
     ass = sub.add_parser("assess", help="run a vehicle over a track and assess safety, "
                                         "comfort and wear")
-    ass.add_argument("vehicle", help="vehicle description (TOML)")
+    _shared(ass, "vehicle")
     ass.add_argument("--track", required=True, help="track description (TOML)")
-    ass.add_argument("--speed", type=float, required=True, help="forward speed [m/s]")
+    _shared(ass, "speed")
     ass.add_argument("--t-end", type=float, default=None,
                      help="simulated time [s] (default: to the end of the track)")
-    ass.add_argument("--start-s", type=float, default=None,
-                     help="distance along the track of the vehicle centre at t = 0 [m] "
-                          "(default: the front wheelset at the start of the track)")
-    ass.add_argument("--dt", type=float, default=None, help="RK44 step [s] (default: automatic)")
+    _shared(ass, "start-s", "dt")
     ass.add_argument("--alpha", type=float, default=1.0,
                      help="Prud'homme factor: 1.0 passenger, 0.85 freight (default 1.0)")
-    ass.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                     help="override a vehicle parameter, e.g. contact.conicity=0.1")
-    ass.add_argument("--out", required=True, help="output directory")
-    ass.add_argument("--quiet", action="store_true", help="no progress lines")
+    _shared(ass, "set", "out", "quiet")
     cmp_ = sub.add_parser("compare", help="run the Exudyn and the ODE model from the same "
                                           "disturbance and compare them")
-    cmp_.add_argument("vehicle", help="vehicle description (TOML)")
-    cmp_.add_argument("--speed", type=float, required=True, help="forward speed [m/s]")
+    _shared(cmp_, "vehicle", "speed")
     cmp_.add_argument("--t-end", type=float, default=5.0, help="simulated time [s] (default 5)")
-    cmp_.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    _shared(cmp_, "set")
     cmp_.add_argument("--initial", action="append", default=[], metavar="DOF=VALUE",
                       help="initial disturbance (default wheelset1.y=0.001)")
     cmp_.add_argument("--v-min", type=float, default=10.0,
@@ -107,10 +122,10 @@ def _build_parser():
                       help="upper end of the critical-speed search [m/s] (default 150)")
     cmp_.add_argument("--no-critical-speed", action="store_true",
                       help="skip the linear critical speeds")
-    cmp_.add_argument("--out", required=True, help="output directory")
+    _shared(cmp_, "out")
     crit = sub.add_parser("critical-speed", help="critical (hunting) speed: linear, "
                                                  "nonlinear, ramp-down or bifurcation diagram")
-    crit.add_argument("vehicle", help="vehicle description (TOML)")
+    _shared(crit, "vehicle")
     crit.add_argument("--method", choices=["linear", "nonlinear", "ramp", "bifurcation"],
                       default="linear",
                       help="linear: eigenvalues (ODE) or decay rates of short runs (Exudyn); "
@@ -139,15 +154,13 @@ def _build_parser():
     crit.add_argument("--model", choices=["exudyn", "ode"], default="ode")
     crit.add_argument("--v-min", type=float, default=10.0, help="[m/s] (default 10)")
     crit.add_argument("--v-max", type=float, default=150.0, help="[m/s] (default 150)")
-    crit.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    _shared(crit, "set")
     crit.add_argument("--sweep", choices=["both", "up", "down"], default="both",
                       help="bifurcation method: which continuation sweeps to run (default both)")
-    crit.add_argument("--serial", action="store_true",
-                      help="run everything in this process (default: two processes)")
-    crit.add_argument("--out", required=True, help="output directory")
+    _shared(crit, "serial", "out")
     pp = sub.add_parser("phase-plane", help="phase planes (y, dy/dt and yaw, dyaw/dt) of chosen "
                                             "bodies at chosen speeds")
-    pp.add_argument("vehicle", help="vehicle description (TOML)")
+    _shared(pp, "vehicle")
     pp.add_argument("--speeds", required=True,
                     help="comma-separated speeds [m/s], e.g. 60,70,80")
     pp.add_argument("--bodies", default=None,
@@ -158,16 +171,16 @@ def _build_parser():
     pp.add_argument("--initial", action="append", default=[], metavar="DOF=VALUE",
                     help="initial disturbance (default wheelset1.y=0.005)")
     pp.add_argument("--model", choices=["exudyn", "ode"], default="exudyn")
-    pp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    _shared(pp, "set")
     pp.add_argument("--serial", action="store_true",
                     help="run the speeds one after the other (default: two processes)")
-    pp.add_argument("--out", required=True, help="output directory")
+    _shared(pp, "out")
     con = sub.add_parser("conicity", help="equivalent conicity of a contact table against "
                                           "amplitude (docs/contact-table.md §4)")
     con.add_argument("table", help="contact table file (docs/contact-table.md)")
     con.add_argument("--step", type=float, default=2.5e-4,
                      help="amplitude step [m] (default 0.00025), up to the table's limit")
-    con.add_argument("--out", required=True, help="output directory")
+    _shared(con, "out")
     return parser
 
 
@@ -286,15 +299,22 @@ def _cmd_nonlinear_critical_speed(args, vehicle, out):
               "t_end_per_speed_s": args.t_end, "wall_time_s": res.wall_time_s,
               "vehicle": vehicle.parameters()}
     _write_json(out / "critical_speed.json", report)
-    written = [out / "critical_speed.json", out / "runs"]
+    return _finish_search(res, res.trials, vehicle, bodies, out,
+                          [out / "critical_speed.json", out / "runs"],
+                          f"nonlinear critical speed ({args.model} model, start: {res.start})")
+
+
+def _finish_search(res, trials, vehicle, bodies, out, written, what):
+    """Phase planes of the two runs bracketing a nonlinear search's answer, the summary
+    lines, the exit status."""
     if res.success:
-        bracket = [t for t in res.trials if t.speed in res.bracket]
+        bracket = [t for t in trials if t.speed in res.bracket]
         plot = _phase_planes_of(bracket, vehicle, bodies, out / "phase_planes.png")
-        written += [plot] if plot else []
-    print(f"{vehicle.name}: nonlinear critical speed ({args.model} model, start: "
-          f"{res.start}) "
-          f"{'none' if res.speed is None else f'{res.speed:.2f} m/s ({3.6 * res.speed:.1f} km/h)'}"
-          f" [{res.status}: {res.message}] {res.wall_time_s:.0f} s wall")
+        written = written + ([plot] if plot else [])
+    speed = ("none" if res.speed is None
+             else f"{res.speed:.2f} m/s ({3.6 * res.speed:.1f} km/h)")
+    print(f"{vehicle.name}: {what} {speed} [{res.status}: {res.message}] "
+          f"{res.wall_time_s:.0f} s wall")
     print(f"  written: {', '.join(str(p) for p in written)}")
     return 0 if res.success else 1
 
@@ -319,16 +339,9 @@ def _cmd_ramp(args, vehicle, out):
     diagram = BifurcationDiagram(Sweep([], [], [], {}, []), sweep, res.bracket[1], args.model,
                                  res.wall_time_s)
     plot_bifurcation(diagram, out / "ramp.png", title=vehicle.name, every_wheelset=True)
-    written = [out / "critical_speed.json", out / "ramp.png", out / "runs"]
-    if res.success:
-        bracket = [t for t in sweep.trials if t.speed in res.bracket]
-        plot = _phase_planes_of(bracket, vehicle, bodies, out / "phase_planes.png")
-        written += [plot] if plot else []
-    print(f"{vehicle.name}: ramp-down critical speed ({args.model} model) "
-          f"{'none' if res.speed is None else f'{res.speed:.2f} m/s ({3.6 * res.speed:.1f} km/h)'}"
-          f" [{res.status}: {res.message}] {res.wall_time_s:.0f} s wall")
-    print(f"  written: {', '.join(str(p) for p in written)}")
-    return 0 if res.success else 1
+    return _finish_search(res, sweep.trials, vehicle, bodies, out,
+                          [out / "critical_speed.json", out / "ramp.png", out / "runs"],
+                          f"ramp-down critical speed ({args.model} model)")
 
 
 def _sweep_report(sweep):

@@ -507,7 +507,6 @@ class _Model:
         kr, cr = i_f * wf * wf, 2.0 * i_f * wf
         evaluate = contact.evaluate
         n_out = 6 * (1 + len(refs))
-        capture = self.capture
         track = self.track
         s0 = self.start_s
 
@@ -520,27 +519,13 @@ class _Model:
             f[4] = -kr * q[4] - cr * q_t[4]
             f[5] = -kr * q[5] - cr * q_t[5]
 
-        def force_straight(mbs, t, item, q, q_t):
-            f = [0.0] * n_out
-            # the first RK stage of a step is evaluated at the accepted state of the step
-            # before: when that state is an output sample, keep its wheel outputs
-            wheels = [] if capture.wanted is not None and t == capture.wanted else None
-            frame_follower_straight(f, t, q, q_t)
-            i = 6
-            for ref in refs:
-                pos, rot, vel, omega = _node_state(q, q_t, i, ref)
-                frc, mom, left, right = evaluate((0.0, pos[1], pos[2]), rot, vel, omega, speed)
-                if wheels is not None:
-                    wheels.append((left, right))
-                f[i], f[i + 1], f[i + 2] = frc
-                f[i + 3], f[i + 4], f[i + 5] = _body_torque(rot, mom)
-                i += 6
-            if wheels is not None:
-                capture.deliver(wheels)
-            return f
-
         if track is None:
-            return force_straight
+            def contact_straight(k, pos, rot, vel, omega, t):
+                # the track axes are the global axes: the pose is already in track coordinates
+                return evaluate((0.0, pos[1], pos[2]), rot, vel, omega, speed)
+
+            return self._force_function(frame_follower_straight, contact_straight, refs,
+                                        n_out)
         frame_at = track.frame
         rails_at = track.rails
 
@@ -564,17 +549,28 @@ class _Model:
             f[4] = kr * err_body[1] + cr * damp_body[1]
             f[5] = kr * err_body[2] + cr * damp_body[2]
 
-        def force_on_track(mbs, t, item, q, q_t):
+        def contact_on_track(k, pos, rot, vel, omega, t):
+            return _contact_on_track(evaluate, frame_at, rails_at, pos, rot, vel, omega,
+                                     s0 + speed * t + x_in_vehicle[k], speed)
+
+        return self._force_function(frame_follower_track, contact_on_track, refs, n_out)
+
+    def _force_function(self, follow, wheelset_contact, refs, n_out):
+        """The user function: ``follow`` fills the frame's 6 entries, then each wheelset's
+        ``wheelset_contact(k, pos, rot, vel, omega, t) -> (force, moment, left, right)``
+        (track-specific: straight or on a track) fills its 6."""
+        capture = self.capture
+
+        def force(mbs, t, item, q, q_t):
             f = [0.0] * n_out
+            # the first RK stage of a step is evaluated at the accepted state of the step
+            # before: when that state is an output sample, keep its wheel outputs
             wheels = [] if capture.wanted is not None and t == capture.wanted else None
-            frame_follower_track(f, t, q, q_t)
-            s_vehicle = s0 + speed * t
+            follow(f, t, q, q_t)
             i = 6
-            for ref, x_w in zip(refs, x_in_vehicle):
+            for k, ref in enumerate(refs):
                 pos, rot, vel, omega = _node_state(q, q_t, i, ref)
-                frc, mom, left, right = _contact_on_track(evaluate, frame_at, rails_at, pos,
-                                                          rot, vel, omega, s_vehicle + x_w,
-                                                          speed)
+                frc, mom, left, right = wheelset_contact(k, pos, rot, vel, omega, t)
                 if wheels is not None:
                     wheels.append((left, right))
                 f[i], f[i + 1], f[i + 2] = frc
@@ -584,7 +580,7 @@ class _Model:
                 capture.deliver(wheels)
             return f
 
-        return force_on_track
+        return force
 
     # -- reading back -------------------------------------------------------------------
     def wheel_series_names(self):

@@ -519,6 +519,9 @@ def test_csv_resampled(tmp_path):
 # bad files
 # ---------------------------------------------------------------------------------------
 SEG_OK = '[[segment]]\nkind = "tangent"\nlength = 10.0\n'
+# a valid track with an [irregularities] table header, for the bad-irregularity cases
+_IRR = 'name = "x"\n' + SEG_OK + '[irregularities]\n'
+_FRA5 = _IRR + 'source = "spectrum"\nspectrum = "FRA5"\n'
 BAD = {
     "broken_toml": ('name = "x"\n[[segment]\nkind = "tangent"\n', "invalid TOML"),
     "missing_name": (SEG_OK, "name is missing"),
@@ -550,33 +553,27 @@ BAD = {
     "two_transitions": ('name = "x"\n' + SEG_OK + '[[segment]]\nkind = "transition"\n'
                         'length = 10.0\n[[segment]]\nkind = "transition"\nlength = 10.0\n'
                         + SEG_OK, "[segment #3] kind = 'transition'"),
-    "unknown_spectrum": ('name = "x"\n' + SEG_OK + '[irregularities]\nsource = "spectrum"\n'
+    "unknown_spectrum": (_IRR + 'source = "spectrum"\n'
                          'spectrum = "FRA9"\nseed = 1\n', "[irregularities] spectrum = 'FRA9'"),
-    "seed_missing": ('name = "x"\n' + SEG_OK + '[irregularities]\nsource = "spectrum"\n'
-                     'spectrum = "FRA5"\n', "[irregularities] seed is missing"),
-    "seed_float": ('name = "x"\n' + SEG_OK + '[irregularities]\nsource = "spectrum"\n'
-                   'spectrum = "FRA5"\nseed = 1.5\n', "[irregularities] seed = 1.5"),
-    "nyquist": ('name = "x"\n' + SEG_OK + '[irregularities]\nsource = "spectrum"\n'
-                'spectrum = "FRA5"\nseed = 1\nspacing = 0.5\nwavelength_min = 1.0\n',
+    "seed_missing": (_FRA5, "[irregularities] seed is missing"),
+    "seed_float": (_FRA5 + 'seed = 1.5\n', "[irregularities] seed = 1.5"),
+    "nyquist": (_FRA5 + 'seed = 1\nspacing = 0.5\nwavelength_min = 1.0\n',
                 "[irregularities] wavelength_min = 1.0"),
-    "band_reversed": ('name = "x"\n' + SEG_OK + '[irregularities]\nsource = "spectrum"\n'
-                      'spectrum = "FRA5"\nseed = 1\nwavelength_max = 0.9\n',
+    "band_reversed": (_FRA5 + 'seed = 1\nwavelength_max = 0.9\n',
                       "[irregularities] wavelength_max = 0.9"),
-    "bad_component": ('name = "x"\n' + SEG_OK + '[irregularities]\nsource = "spectrum"\n'
-                      'spectrum = "FRA5"\nseed = 1\ncomponents = ["twist"]\n',
+    "bad_component": (_FRA5 + 'seed = 1\ncomponents = ["twist"]\n',
                       "[irregularities] components = ['twist']"),
-    "file_with_spectrum": ('name = "x"\n' + SEG_OK + '[irregularities]\nsource = "spectrum"\n'
-                           'spectrum = "FRA5"\nseed = 1\nfile = "a.csv"\n',
+    "file_with_spectrum": (_FRA5 + 'seed = 1\nfile = "a.csv"\n',
                            "[irregularities] file = 'a.csv'"),
-    "unknown_source": ('name = "x"\n' + SEG_OK + '[irregularities]\nsource = "random"\n',
+    "unknown_source": (_IRR + 'source = "random"\n',
                        "[irregularities] source = 'random'"),
-    "csv_not_found": ('name = "x"\n' + SEG_OK + '[irregularities]\nsource = "csv"\n'
+    "csv_not_found": (_IRR + 'source = "csv"\n'
                       'file = "nowhere.csv"\n', "[irregularities] file = 'nowhere.csv'"),
-    "csv_non_monotonic": ('name = "x"\n' + SEG_OK + '[irregularities]\nsource = "csv"\n'
+    "csv_non_monotonic": (_IRR + 'source = "csv"\n'
                           'file = "bad_s.csv"\n', "[irregularities] file = 'bad_s.csv'"),
-    "csv_bad_column": ('name = "x"\n' + SEG_OK + '[irregularities]\nsource = "csv"\n'
+    "csv_bad_column": (_IRR + 'source = "csv"\n'
                        'file = "bad_col.csv"\n', "column 'twist'"),
-    "csv_bad_number": ('name = "x"\n' + SEG_OK + '[irregularities]\nsource = "csv"\n'
+    "csv_bad_number": (_IRR + 'source = "csv"\n'
                        'file = "bad_num.csv"\n', "column profile = 'abc'"),
 }
 
